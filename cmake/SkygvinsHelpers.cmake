@@ -1,0 +1,69 @@
+# Helpers shared by every folder. Keep them small.
+
+# Compile options for our own targets only (third-party headers are SYSTEM includes).
+function(skygvins_target_options tgt)
+  target_compile_options(${tgt} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+  if(SKYGVINS_WERROR)
+    target_compile_options(${tgt} PRIVATE -Werror)
+  endif()
+  if(SKYGVINS_SANITIZE STREQUAL "address")
+    target_compile_options(${tgt} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+    target_link_options(${tgt} PRIVATE -fsanitize=address,undefined)
+  elseif(SKYGVINS_SANITIZE STREQUAL "thread")
+    target_compile_options(${tgt} PRIVATE -fsanitize=thread)
+    target_link_options(${tgt} PRIVATE -fsanitize=thread)
+  endif()
+endfunction()
+
+# skygvins_add_library(name SOURCES a.cc b.cc DEPS x y [PUBLIC_DEPS p q])
+# Creates skygvins_<name>, aliased skygvins::<name>. Include root is the repo root,
+# so headers are included as "estimator/gnss/spp.h".
+function(skygvins_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PUBLIC_DEPS" ${ARGN})
+  add_library(skygvins_${name} STATIC ${ARG_SOURCES})
+  add_library(skygvins::${name} ALIAS skygvins_${name})
+  target_include_directories(skygvins_${name} PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  target_link_libraries(skygvins_${name} PRIVATE ${ARG_DEPS} PUBLIC ${ARG_PUBLIC_DEPS})
+  skygvins_target_options(skygvins_${name})
+  set_property(GLOBAL APPEND PROPERTY SKYGVINS_LIBRARIES skygvins_${name})
+endfunction()
+
+# skygvins_add_test(name SOURCES a_test.cc DEPS skygvins::gnss [LABELS unit] [TIMEOUT s])
+# One GoogleTest executable; every TEST() becomes a ctest case. Tests run with the
+# repo root as working directory, so ../shared/data resolves as documented.
+function(skygvins_add_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  target_compile_definitions(${name} PRIVATE
+    SKYGVINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SKYGVINS_SHARED_DATA_DIR="${SKYGVINS_SHARED_DATA_DIR}"
+    SKYGVINS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  skygvins_target_options(${name})
+  gtest_discover_tests(${name}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    DISCOVERY_TIMEOUT 120
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+endfunction()
+
+# The core (estimator/) must never link DDS or HTTP: it is a library of math only.
+function(skygvins_check_core_isolation)
+  get_property(libs GLOBAL PROPERTY SKYGVINS_LIBRARIES)
+  foreach(lib ${libs})
+    get_target_property(src ${lib} SOURCE_DIR)
+    if(src MATCHES "/estimator/")
+      get_target_property(deps ${lib} LINK_LIBRARIES)
+      if(deps)
+        foreach(d ${deps})
+          if(d MATCHES "fastrtps|fastcdr|httplib|nlohmann")
+            message(FATAL_ERROR "${lib} (estimator core) links ${d}: the core must not depend on DDS, HTTP or JSON")
+          endif()
+        endforeach()
+      endif()
+    endif()
+  endforeach()
+endfunction()
