@@ -28,11 +28,11 @@ function(skygvins_add_library name)
   set_property(GLOBAL APPEND PROPERTY SKYGVINS_LIBRARIES skygvins_${name})
 endfunction()
 
-# skygvins_add_test(name SOURCES a_test.cc DEPS skygvins::gnss [LABELS unit] [TIMEOUT s])
+# skygvins_add_test(name SOURCES a_test.cc DEPS skygvins::gnss [LABELS unit] [TIMEOUT s] [FIXTURES SIM_DATA])
 # One GoogleTest executable; every TEST() becomes a ctest case. Tests run with the
 # repo root as working directory, so ../shared/data resolves as documented.
 function(skygvins_add_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS;FIXTURES" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
@@ -47,7 +47,7 @@ function(skygvins_add_test name)
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     DISCOVERY_TIMEOUT 120
-    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}")
+    PROPERTIES TIMEOUT ${ARG_TIMEOUT} LABELS "${ARG_LABELS}" FIXTURES_REQUIRED "${ARG_FIXTURES}")
 endfunction()
 
 # The core (estimator/) must never link DDS or HTTP: it is a library of math only.
