@@ -67,3 +67,25 @@ function(skygvins_check_core_isolation)
     endif()
   endforeach()
 endfunction()
+
+# skygvins_add_fuzz_target(name SOURCES fuzz_x.cc DEPS skygvins::gnss CORPUS dir)
+# The source defines `extern "C" int LLVMFuzzerTestOneInput(const uint8_t*, size_t)`.
+# Always builds <name>_replay, which feeds every file of CORPUS to it, as an ordinary ctest
+# (so the corpus runs under GCC in CI). With -DSKYGVINS_FUZZ=ON and clang, also builds the
+# libFuzzer binary <name> (run: build/.../<name> CORPUS_DIR -max_total_time=60).
+function(skygvins_add_fuzz_target name)
+  cmake_parse_arguments(ARG "" "CORPUS" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name}_replay ${ARG_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/fuzz_replay_main.cc)
+  target_include_directories(${name}_replay PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  target_link_libraries(${name}_replay PRIVATE ${ARG_DEPS})
+  skygvins_target_options(${name}_replay)
+  add_test(NAME fuzz_replay.${name} COMMAND ${name}_replay ${ARG_CORPUS})
+  set_tests_properties(fuzz_replay.${name} PROPERTIES TIMEOUT 300 LABELS fuzz)
+  if(SKYGVINS_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    add_executable(${name} ${ARG_SOURCES})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+    target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  endif()
+endfunction()
