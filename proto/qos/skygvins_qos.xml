@@ -1,0 +1,114 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  Sky-GVINS DDS QoS profiles (Fast DDS 2.x XML profile format).
+  * High-rate sensor streams (IMU, images, feature frames, sky images, GNSS epochs): BEST_EFFORT,
+    VOLATILE, KEEP_LAST. A late sample is worth less than the next one; loss is counted by the
+    server from the header sequence numbers.
+  * Broadcast ephemerides: RELIABLE + TRANSIENT_LOCAL, so a server that starts after the robot
+    still receives the last set of every satellite (KEEP_LAST depth covers a full constellation set).
+  * Images are larger than one UDP datagram: their writers use ASYNCHRONOUS publish mode (Fast DDS
+    requires it for fragmented best-effort data over UDP) and dynamic-reusable history memory so the
+    3.9 MB bound is not preallocated per history slot.
+  Data sharing is disabled: samples travel through the configured transport (shared memory and/or
+  loopback UDP), which the server restricts to this host by default (see server config `dds`).
+  The participant profile below is the default loopback/SHM participant for publishers that load
+  this file directly; skygvins-server and `skygvins replay` build the same transports in code from
+  their configuration.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>skygvins_shm</transport_id>
+        <type>SHM</type>
+        <segment_size>33554432</segment_size>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>skygvins_udp_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="skygvins_participant">
+      <rtps>
+        <userTransports>
+          <transport_id>skygvins_shm</transport_id>
+          <transport_id>skygvins_udp_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- IMU (200 Hz), GNSS epochs (10 Hz), feature frames (20 Hz) -->
+    <data_writer profile_name="skygvins_stream_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="skygvins_stream_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <!-- Forward camera images (20 Hz) and sky images (5 Hz, 1280x1024) -->
+    <data_writer profile_name="skygvins_image_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="skygvins_image_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Broadcast ephemerides: reliable, late joiners get the last sets -->
+    <data_writer profile_name="skygvins_ephemeris_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="skygvins_ephemeris_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>512</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>
