@@ -82,6 +82,7 @@ void to_json(json& j, const Pose& v) {
            {"state", v.state},
            {"valid", v.valid},
            {"global", v.global},
+           {"frame", v.frame},
            {"lla", {{"lat_deg", Num(v.lat_deg)}, {"lon_deg", Num(v.lon_deg)}, {"height_m", Num(v.height_m)}}},
            {"p_ecef_m", Arr(v.p_ecef_m)},
            {"p_enu_m", Arr(v.p_enu_m)},
@@ -95,7 +96,7 @@ void to_json(json& j, const Satellite& v) {
   j = json{{"sat", v.sat},         {"system", v.system},     {"prn", v.prn},
            {"az_deg", Num(v.az_deg)}, {"el_deg", Num(v.el_deg)}, {"in_image", v.in_image},
            {"u_px", Num(v.u_px)},  {"v_px", Num(v.v_px)},    {"verdict", v.verdict},
-           {"reason", v.reason},   {"used", v.used},         {"cn0_dbhz", Num(v.cn0_dbhz)},
+           {"reason", v.reason},   {"detail", v.detail},     {"used", v.used},         {"cn0_dbhz", Num(v.cn0_dbhz)},
            {"residual_m", v.residual_m ? Num(*v.residual_m) : json(nullptr)}};
 }
 
@@ -219,6 +220,7 @@ Pose DecodePose(const json& o, const std::string& p) {
   v.state = Str(o, "state", p);
   v.valid = Bool(o, "valid", p);
   v.global = Bool(o, "global", p);
+  v.frame = Str(o, "frame", p);
   const json& lla = Field(o, "lla", p);
   v.lat_deg = Dbl(lla, "lat_deg", p + ".lla");
   v.lon_deg = Dbl(lla, "lon_deg", p + ".lla");
@@ -244,6 +246,7 @@ Satellite DecodeSatellite(const json& o, const std::string& p) {
   s.v_px = Dbl(o, "v_px", p);
   s.verdict = Str(o, "verdict", p);
   s.reason = Str(o, "reason", p);
+  s.detail = Str(o, "detail", p);
   s.used = Bool(o, "used", p);
   s.cn0_dbhz = Dbl(o, "cn0_dbhz", p);
   const json& r = Field(o, "residual_m", p);

@@ -82,6 +82,8 @@ struct Pose {
   std::string state;                 // INITIALIZING, VIO, GNSS_VIO, DEGRADED, LOST
   bool valid = false;                // false when the pose must not be trusted
   bool global = false;               // true when LLA/ECEF are observable (GNSS-anchored)
+  std::string frame = "local";       // "enu": p_enu_m/q/v are in ENU of anchor_lla; "local": the
+                                     // estimator's local world frame (z up, yaw arbitrary)
   double lat_deg = 0, lon_deg = 0, height_m = 0;  // WGS-84, valid when global
   std::array<double, 3> p_ecef_m{};
   std::array<double, 3> p_enu_m{};   // ENU of the anchor below
@@ -100,7 +102,8 @@ struct Satellite {
   bool in_image = false;             // pixel is inside the sky image
   double u_px = 0, v_px = 0;
   std::string verdict;               // "LOS", "NLOS", "UNKNOWN"
-  std::string reason;                // machine-readable reason (e.g. "SKY", "NON_SKY_PIXEL", "ELEVATION_MASK")
+  std::string reason;                // machine-readable use reason ("USED", "NLOS", "LOW_ELEVATION", ...)
+  std::string detail;                // human-readable verdict reason ("non-sky pixel", ...)
   bool used = false;                 // entered the solution
   double cn0_dbhz = 0;
   std::optional<double> residual_m;  // pseudorange residual after the solve

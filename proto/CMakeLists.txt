@@ -37,4 +37,4 @@ add_custom_command(
   VERBATIM)
 
 # Participant/topic helpers shared by the server (readers) and `skygvins replay` (writers).
-skygvins_add_library(dds SOURCES dds_bus.cc ${qos_cc} PUBLIC_DEPS skygvins::proto_dds)
+skygvins_add_library(dds SOURCES dds_bus.cc ubx_signals.cc ${qos_cc} PUBLIC_DEPS skygvins::proto_dds skygvins::common)

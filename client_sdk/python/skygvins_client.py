@@ -56,11 +56,11 @@ def _require(obj, path, fields):
 
 _NUM = (int, float, type(None))
 _POSE = [("robot_id", (str,)), ("t_ns", (int,)), ("age_s", _NUM), ("state", (str,)), ("valid", (bool,)),
-         ("global", (bool,)), ("lla", (dict,)), ("p_ecef_m", (list,)), ("p_enu_m", (list,)),
+         ("global", (bool,)), ("frame", (str,)), ("lla", (dict,)), ("p_ecef_m", (list,)), ("p_enu_m", (list,)),
          ("anchor_lla", (list,)), ("q_enu_body", (list,)), ("v_enu_mps", (list,)), ("covariance", (list,))]
 _SAT = [("sat", (str,)), ("system", (str,)), ("prn", (int,)), ("az_deg", _NUM), ("el_deg", _NUM),
         ("in_image", (bool,)), ("u_px", _NUM), ("v_px", _NUM), ("verdict", (str,)), ("reason", (str,)),
-        ("used", (bool,)), ("cn0_dbhz", _NUM), ("residual_m", _NUM)]
+        ("detail", (str,)), ("used", (bool,)), ("cn0_dbhz", _NUM), ("residual_m", _NUM)]
 _HEALTH = [("robot_id", (str,)), ("level", (str,)), ("state", (str,)), ("waiting_for", (str,)),
            ("components", (list,))]
 

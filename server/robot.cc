@@ -1,0 +1,295 @@
+#include "server/robot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+#include "client_sdk/api_json.h"
+#include "server/reorder_buffer.h"
+
+namespace skygvins::server {
+
+namespace {
+int64_t SteadyNs(SteadyClock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
+double Seconds(SteadyClock::duration d) { return std::chrono::duration<double>(d).count(); }
+constexpr size_t kLatencySamples = 4096;
+}  // namespace
+
+std::string RobotView::PoseJson(SteadyClock::time_point now) const {
+  const double age = std::max(0.0, Seconds(now - pose_produced));
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3f", age);
+  return pose_json_head + buf + pose_json_tail;
+}
+
+Robot::Robot(std::string id, const ServerConfig& config, std::unique_ptr<EstimatorPort> port, EventHub* hub)
+    : id_(std::move(id)),
+      config_(config),
+      port_(std::move(port)),
+      hub_(hub),
+      queue_(static_cast<size_t>(config.ingest.queue_capacity), static_cast<size_t>(config.ingest.image_queue_capacity)) {
+  auto v = std::make_shared<RobotView>();
+  v->robot_id = id_;
+  v->health.robot_id = id_;
+  v->health.state = "INITIALIZING";
+  v->health.waiting_for = "no data yet";
+  v->health_json = api::ToJson(v->health);
+  v->satellites.robot_id = id_;
+  v->satellites_json = api::ToJson(v->satellites);
+  v->published = SteadyClock::now();
+  view_.store(v);
+  thread_ = std::thread([this] { Run(); });
+}
+
+Robot::~Robot() { Stop(); }
+
+void Robot::Stop() {
+  stop_ = true;
+  queue_.Close();
+  if (thread_.joinable()) thread_.join();
+}
+
+bool Robot::Offer(IngestSample&& s) {
+  const size_t i = static_cast<size_t>(s.stream);
+  auto& c = counters_[i];
+  c.received++;
+  c.last_seen_ns = SteadyNs(SteadyClock::now());
+  if (have_seq_[i].exchange(true)) {
+    const uint32_t prev = last_seq_[i].exchange(s.seq);
+    const uint32_t gap = s.seq - prev;  // unsigned: wraps correctly
+    if (gap > 1 && gap < (1u << 20)) c.lost += gap - 1;
+  } else {
+    last_seq_[i] = s.seq;
+  }
+  const std::string sensor = s.sensor_id;
+  const dds::Stream stream = s.stream;
+  const bool heavy = s.heavy();
+  if (!queue_.TryPush(std::move(s), heavy)) {
+    c.dropped++;
+    CountReject(sensor, stream, RejectName(Reject::kQueueFull), "ingest queue full (drop-newest)");
+    return false;
+  }
+  return true;
+}
+
+void Robot::CountReject(const std::string& sensor_id, dds::Stream stream, const std::string& reason,
+                        const std::string& message) {
+  std::lock_guard<std::mutex> lock(reject_mu_);
+  rejections_[RejectKey{sensor_id, dds::StreamName(stream), reason}]++;
+  last_reject_message_ = std::string(dds::StreamName(stream)) + "/" + sensor_id + ": " + reason + ": " + message;
+  last_reject_time_ = SteadyClock::now();
+}
+
+std::map<Robot::RejectKey, int64_t> Robot::Rejections() const {
+  std::lock_guard<std::mutex> lock(reject_mu_);
+  return rejections_;
+}
+
+std::vector<double> Robot::Latencies() const {
+  std::lock_guard<std::mutex> lock(latency_mu_);
+  return latencies_;
+}
+
+void Robot::Run() {
+  ReorderBuffer<IngestSample> reorder(static_cast<int64_t>(config_.ingest.reorder_window_s * 1e9),
+                                      static_cast<size_t>(config_.ingest.reorder_capacity));
+  std::deque<IngestSample> batch;
+  const auto feed = [this](IngestSample&& s) { Feed(std::move(s)); };
+  const auto idle_flush = std::chrono::duration<double>(std::max(0.2, 2 * config_.ingest.reorder_window_s));
+  SteadyClock::time_point last_input = SteadyClock::now();
+  SteadyClock::time_point last_publish{};
+  bool flushed = true;
+  while (true) {
+    const bool open = queue_.PopAll(&batch, std::chrono::milliseconds(20));
+    const auto now = SteadyClock::now();
+    for (auto& s : batch) {
+      const size_t i = static_cast<size_t>(s.stream);
+      // Ephemerides are not sensor-timed (their stamp is the decode time); they skip the
+      // clock checks and the reorder buffer: the estimator needs them before the epochs they serve.
+      if (s.stream == dds::Stream::kKeplerEph || s.stream == dds::Stream::kGlonassEph) {
+        Feed(std::move(s));
+        continue;
+      }
+      if (newest_stamp_ns_ > 0 && s.stamp_ns > newest_stamp_ns_ + static_cast<int64_t>(config_.ingest.max_future_s * 1e9)) {
+        CountReject(s.sensor_id, s.stream, RejectName(Reject::kClockJump),
+                    "stamp " + std::to_string(s.stamp_ns) + " is more than ingest.max_future_s ahead of the newest sample");
+        continue;
+      }
+      const int64_t forced_before = reorder.forced();
+      const std::string sensor = s.sensor_id;
+      const dds::Stream stream = s.stream;
+      const int64_t stamp = s.stamp_ns;
+      if (stream == dds::Stream::kFeatures || stream == dds::Stream::kGnssObs || stream == dds::Stream::kImage) {
+        publish_ns_by_stamp_[stamp] = s.publish_ns;
+        while (publish_ns_by_stamp_.size() > 512) publish_ns_by_stamp_.erase(publish_ns_by_stamp_.begin());
+      }
+      if (reorder.Push(stamp, std::move(s), feed) == ReorderBuffer<IngestSample>::PushResult::kLate) {
+        CountReject(sensor, stream, RejectName(Reject::kLate), "stamp " + std::to_string(stamp) + " older than already processed input");
+      } else if (stamp > newest_stamp_ns_) {
+        newest_stamp_ns_ = stamp;
+        newest_wall_ = now;
+      }
+      reorder_forced_ += reorder.forced() - forced_before;
+      (void)i;
+    }
+    if (!batch.empty()) {
+      last_input = now;
+      flushed = false;
+    }
+    batch.clear();
+    if (!flushed && now - last_input > idle_flush) {
+      reorder.Flush(feed);
+      port_->Flush();
+      flushed = true;
+    }
+    if (now - last_publish >= std::chrono::duration<double>(config_.estimator.snapshot_interval_s)) {
+      Publish(now);
+      last_publish = now;
+    }
+    if (!open || stop_.load()) break;
+  }
+}
+
+void Robot::Feed(IngestSample&& s) {
+  const Verdict v = port_->Feed(s);
+  if (v.ok()) {
+    counters_[static_cast<size_t>(s.stream)].accepted++;
+    return;
+  }
+  // Estimator reasons come as "NAME: message"; the name is the reason label.
+  std::string reason = RejectName(v.reason);
+  std::string message = v.message;
+  if (v.reason == Reject::kEstimator) {
+    const size_t colon = v.message.find(':');
+    if (colon != std::string::npos) {
+      reason = v.message.substr(0, colon);
+      message = v.message.substr(std::min(v.message.size(), colon + 2));
+    }
+  }
+  CountReject(s.sensor_id, s.stream, reason, message);
+}
+
+api::HealthComponent Robot::IngestHealth(SteadyClock::time_point now) const {
+  api::HealthComponent c;
+  c.name = "ingest";
+  int64_t dropped = 0, lost = 0;
+  double newest_age = 1e9;
+  for (size_t i = 0; i < counters_.size(); ++i) {
+    const auto& k = counters_[i];
+    dropped += k.dropped.load();
+    lost += k.lost.load();
+    if (k.received.load() > 0 && i != static_cast<size_t>(dds::Stream::kKeplerEph) &&
+        i != static_cast<size_t>(dds::Stream::kGlonassEph)) {
+      const double age = static_cast<double>(SteadyNs(now) - k.last_seen_ns.load()) * 1e-9;
+      newest_age = std::min(newest_age, age);
+      const std::string n = dds::StreamName(static_cast<dds::Stream>(i));
+      c.values[n + "_age_s"] = age;
+      c.values[n + "_received"] = static_cast<double>(k.received.load());
+    }
+  }
+  int64_t rejected = 0;
+  std::string last_msg;
+  double last_reject_age = -1;
+  {
+    std::lock_guard<std::mutex> lock(reject_mu_);
+    for (const auto& [k, n] : rejections_) rejected += n;
+    last_msg = last_reject_message_;
+    if (rejected > 0) last_reject_age = Seconds(now - last_reject_time_);
+  }
+  c.values["queue_depth"] = static_cast<double>(queue_.size());
+  c.values["queue_capacity"] = static_cast<double>(queue_.capacity());
+  c.values["dropped"] = static_cast<double>(dropped);
+  c.values["lost"] = static_cast<double>(lost);
+  c.values["rejected"] = static_cast<double>(rejected);
+  c.values["reorder_forced"] = static_cast<double>(reorder_forced_.load());
+  if (newest_age >= config_.robots.stale_after_s) {
+    c.level = api::Level::kStale;
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), "no sample for %.1f s (robots.stale_after_s = %.1f)", newest_age, config_.robots.stale_after_s);
+    c.message = buf;
+  } else if (last_reject_age >= 0 && last_reject_age < 10.0) {
+    c.level = api::Level::kWarn;
+    c.message = "recent rejection: " + last_msg;
+  } else if (queue_.size() * 2 > queue_.capacity()) {
+    c.level = api::Level::kWarn;
+    c.message = "ingest queue over half full";
+  } else {
+    c.message = "receiving";
+  }
+  return c;
+}
+
+void Robot::Publish(SteadyClock::time_point now) {
+  // The robot's sensor clock, extrapolated by wall time since the newest sample, so that a stopped
+  // stream ages (and turns STALE) even though no new sensor time arrives.
+  const int64_t sensor_now = newest_stamp_ns_ == 0 ? 0 : newest_stamp_ns_ + (SteadyNs(now) - SteadyNs(newest_wall_));
+  PortOutput out = port_->Output(sensor_now);
+  last_solve_ms_ = out.last_solve_ms;
+  auto prev = view_.load();
+  auto v = std::make_shared<RobotView>();
+  v->robot_id = id_;
+  v->version = ++version_;
+  v->published = now;
+  v->state = out.state;
+  v->t_ns = out.has_pose ? out.pose.t_ns : 0;
+  if (out.has_pose) {
+    out.pose.robot_id = id_;
+    v->has_pose = true;
+    v->pose = out.pose;
+    v->pose_produced = (prev->has_pose && prev->pose.t_ns == out.pose.t_ns) ? prev->pose_produced : now;
+    out.pose.age_s = 0.0;
+    const std::string j = api::ToJson(out.pose);
+    const std::string key = "\"age_s\":";
+    const size_t at = j.find(key);
+    const size_t end = j.find_first_of(",}", at + key.size());
+    v->pose_json_head = j.substr(0, at + key.size());
+    v->pose_json_tail = j.substr(end);
+  }
+  out.satellites.robot_id = id_;
+  v->satellites = out.satellites;
+  v->satellites_json = api::ToJson(out.satellites);
+  v->sky = out.sky;
+  int64_t last_seen = 0;
+  for (const auto& c : counters_) last_seen = std::max(last_seen, c.last_seen_ns.load());
+  v->last_seen_s = last_seen == 0 ? -1 : static_cast<double>(SteadyNs(now) - last_seen) * 1e-9;
+
+  api::RobotHealth& h = v->health;
+  h.robot_id = id_;
+  h.state = out.state;
+  h.waiting_for = out.waiting_for;
+  h.components = std::move(out.components);
+  h.components.push_back(IngestHealth(now));
+  h.level = api::Level::kOk;
+  for (const auto& c : h.components) h.level = api::Worst(h.level, c.level);
+  v->level = h.level;
+  v->health_json = api::ToJson(h);
+
+  // Publish->API-visible latency: the pose's stamp is the stamp of the input that produced it.
+  const int64_t wall_ns = dds::WallClockNs();
+  for (auto& p : out.new_poses) {
+    p.robot_id = id_;
+    auto it = publish_ns_by_stamp_.find(p.t_ns);
+    if (it != publish_ns_by_stamp_.end() && it->second > 0) {
+      std::lock_guard<std::mutex> lock(latency_mu_);
+      const double lat = static_cast<double>(wall_ns - it->second) * 1e-9;
+      if (latencies_.size() < kLatencySamples) {
+        latencies_.push_back(lat);
+      } else {
+        latencies_[latency_next_] = lat;
+        latency_next_ = (latency_next_ + 1) % kLatencySamples;
+      }
+    }
+  }
+  view_.store(v);
+  if (hub_ != nullptr) {
+    for (const auto& p : out.new_poses) hub_->Publish(id_, "pose", api::ToJson(p));
+    if (now - last_health_event_ >= std::chrono::seconds(1)) {
+      hub_->Publish(id_, "health", v->health_json);
+      last_health_event_ = now;
+    }
+  }
+}
+
+}  // namespace skygvins::server
