@@ -3,7 +3,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test demo bench deploy-test clean
 
 all: build
 
@@ -26,6 +26,10 @@ demo: build
 
 bench: build
 	./bench/run_all.sh $(BUILD_DIR)
+
+# Builds the container image and runs server + replay containers (slow; see README).
+deploy-test: build
+	./tests/deploy/run.sh $(BUILD_DIR)
 
 clean:
 	rm -rf $(BUILD_DIR)
