@@ -89,3 +89,14 @@ function(skygvins_add_fuzz_target name)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   endif()
 endfunction()
+
+# Adds each listed subfolder that has a CMakeLists.txt. The CONFIGURE_DEPENDS glob makes an
+# existing build directory re-configure by itself when a folder gains its CMakeLists.txt.
+function(skygvins_add_optional_subdirs)
+  foreach(dir ${ARGN})
+    file(GLOB probe CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    if(probe)
+      add_subdirectory(${dir})
+    endif()
+  endforeach()
+endfunction()
