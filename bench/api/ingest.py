@@ -1,0 +1,79 @@
+#!/usr/bin/env python3
+"""Ingest: N robots (default 4) replayed at nominal rates (200 Hz IMU, 20 Hz camera, 10 Hz GNSS,
+5 Hz 1280x1024 sky images) into one skygvins-server. Passes when no sample was dropped, lost or
+refused for capacity; prints the publish -> API-visible pose latency (median, p99) per robot, from
+the server's skygvins_pose_latency_seconds summary (publisher wall clock in each sample header vs the
+moment the pose became readable; same host clock).
+
+usage: ingest.py --build BUILD [--dataset DIR | --scenario street01] [--robots 4] [--duration S]
+"""
+import argparse
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(__file__))
+from svc_common import Stack, wait_for  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--build", required=True)
+    ap.add_argument("--dataset", help="existing dataset (default: simulate one at nominal rates)")
+    ap.add_argument("--scenario", default="street01")
+    ap.add_argument("--robots", type=int, default=4)
+    ap.add_argument("--duration", type=float, default=30)
+    ap.add_argument("--transport", default="shm", choices=["shm", "udp"])
+    a = ap.parse_args()
+    with tempfile.TemporaryDirectory(prefix="skygvins_bench_ingest_") as work:
+        dataset = a.dataset
+        if not dataset:
+            dataset = os.path.join(work, "data")
+            subprocess.run([os.path.join(a.build, "tools", "skygvins", "skygvins"), "sim", "--scenario", a.scenario, "--seed", "7",
+                            "--duration", str(a.duration + 2), "--sky-rate", "5", "--camera-rate", "20", "--gnss-rate", "10",
+                            "--out", dataset, "--quiet"], check=True, timeout=600)
+        stack = Stack(a.build, work, a.transport,
+                      "robots: {max_robots: %d, stale_after_s: 2.0}\nestimator: {rig_file: %s/dataset.yaml}\n" % (a.robots, dataset))
+        try:
+            stack.start_server()
+            names = ["robot%d" % i for i in range(1, a.robots + 1)]
+            reps = [stack.start_replay(n, dataset, rate=1.0, duration=a.duration) for n in names]
+            t0 = time.monotonic()
+            for p in reps:
+                p.wait(timeout=a.duration + 60)
+            wall = time.monotonic() - t0
+            time.sleep(1.0)  # let the workers drain
+            m = stack.metrics()
+        finally:
+            stack.stop()
+        published = {}
+        for n in names:
+            with open(os.path.join(work, "replay_%s.log" % n)) as f:
+                mm = re.search(r"published (\d+) samples", f.read())
+                published[n] = int(mm.group(1)) if mm else -1
+    ok = True
+    print("%d robots, %.0f s of data at nominal rates (200 Hz IMU, 20 Hz camera, 10 Hz GNSS, 5 Hz sky 1280x1024), %.1f s wall"
+          % (a.robots, a.duration, wall))
+    print("%-8s %10s %10s %8s %6s %8s %10s %10s" % ("robot", "published", "received", "dropped", "lost", "refused", "lat p50", "lat p99"))
+    for n in names:
+        lab = '{robot="%s",stream="%s"}'
+        streams = ("imu", "image", "features", "sky_image", "gnss_obs", "eph_kepler", "eph_glonass")
+        rec = sum(m.get(("skygvins_samples_received_total", lab % (n, s)), 0) for s in streams)
+        drop = sum(m.get(("skygvins_samples_dropped_total", lab % (n, s)), 0) for s in streams)
+        lost = sum(m.get(("skygvins_samples_lost_total", lab % (n, s)), 0) for s in streams)
+        refused = sum(v for (k, l), v in m.items() if k == "skygvins_samples_rejected_total" and 'robot="%s"' % n in l
+                      and ('reason="QUEUE_FULL"' in l or 'reason="LATE"' in l or 'reason="BUFFER_FULL"' in l))
+        p50 = m.get(("skygvins_pose_latency_seconds", '{robot="%s",quantile="0.5"}' % n), float("nan"))
+        p99 = m.get(("skygvins_pose_latency_seconds", '{robot="%s",quantile="0.99"}' % n), float("nan"))
+        print("%-8s %10d %10d %8d %6d %8d %8.1f ms %8.1f ms" % (n, published[n], rec, drop, lost, refused, p50 * 1e3, p99 * 1e3))
+        if drop or lost or refused or rec != published[n]:
+            ok = False
+    print("PASS: zero drops" if ok else "FAIL: samples dropped, lost or refused")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
