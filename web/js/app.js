@@ -1,0 +1,389 @@
+// Sky-GVINS operator dashboard: fleet view and robot view, kept live by the server's event
+// stream (/v1/stream). Routes: #/ (fleet) and #/robot/<id>.
+import * as api from './api.js';
+import { parsePose, parseHealth, parseSatellites, robotList, findValue, fmt, worstLevel } from './model.js';
+import { SkyPlot } from './skyplot.js';
+import { TrajectoryPlot } from './trajectory.js';
+import { TimeSeries } from './timeseries.js';
+
+const $ = (id) => document.getElementById(id);
+const SAT_REFRESH_MS = 500;    // at most two /satellites reads per second for the open robot
+const IMAGE_REFRESH_MS = 1000; // at most one sky.png per second
+const enc = encodeURIComponent;
+
+const robots = new Map();  // id -> {id, pose, poseWallMs, health}
+let route = { view: 'fleet' };
+let stream = null;
+let view = null;  // the open robot view's state
+
+function robot(id) {
+  let r = robots.get(id);
+  if (!r) {
+    r = { id, pose: null, poseWallMs: 0, health: null, summary: {} };
+    robots.set(id, r);
+  }
+  return r;
+}
+
+function showError(msg) {
+  const bar = $('error-bar');
+  bar.textContent = msg;
+  bar.hidden = !msg;
+}
+
+function levelBadge(level) {
+  const s = document.createElement('span');
+  s.className = 'level';
+  s.dataset.level = level || 'NONE';
+  s.textContent = level || '—';
+  return s;
+}
+
+function setLevel(elm, level) {
+  elm.dataset.level = level || 'NONE';
+  elm.textContent = level || '—';
+}
+
+// Age now = age the server reported + time since we received it.
+function poseAgeS(r) {
+  if (!r.pose) return null;
+  const extra = (Date.now() - r.poseWallMs) / 1000;
+  return (r.pose.ageS ?? 0) + extra;
+}
+
+function fmtAge(s) {
+  if (s === null) return '—';
+  if (s < 10) return s.toFixed(1) + ' s';
+  if (s < 120) return Math.round(s) + ' s';
+  return Math.round(s / 60) + ' min';
+}
+
+function robotLevel(r) {
+  if (r.health && r.health.level) return r.health.level;
+  return r.summary.health || r.summary.level || null;
+}
+
+// ---------------------------------------------------------------- fleet view
+function renderFleet() {
+  const tbody = $('fleet-table').querySelector('tbody');
+  const ids = [...robots.keys()].sort();
+  $('fleet-count').textContent = `(${ids.length})`;
+  $('fleet-empty').hidden = ids.length > 0;
+  const rows = ids.map((id) => {
+    const r = robots.get(id);
+    const p = r.pose;
+    const tr = document.createElement('tr');
+    tr.className = 'clickable';
+    tr.dataset.robot = id;
+    tr.tabIndex = 0;
+    const age = poseAgeS(r);
+    const cells = [
+      id,
+      (p && p.state) || r.summary.state || '—',
+      p ? fmt(p.quality) : '—',
+      p ? fmt(p.sigmaH, 2) : '—',
+      fmtAge(age),
+      null,
+      p && p.lla ? `${p.lla[0].toFixed(7)}, ${p.lla[1].toFixed(7)}, ${p.lla[2].toFixed(1)}` : '—',
+    ];
+    cells.forEach((c, i) => {
+      const td = document.createElement('td');
+      if (i === 5) td.appendChild(levelBadge(robotLevel(r)));
+      else td.textContent = c;
+      if (i === 4) td.className = age !== null && age > 5 ? 'stale-age' : '';
+      tr.appendChild(td);
+    });
+    return tr;
+  });
+  tbody.replaceChildren(...rows);
+}
+
+$('fleet-table').addEventListener('click', (e) => {
+  const tr = e.target.closest('tr[data-robot]');
+  if (tr) location.hash = '#/robot/' + enc(tr.dataset.robot);
+});
+$('fleet-table').addEventListener('keydown', (e) => {
+  const tr = e.target.closest('tr[data-robot]');
+  if (tr && e.key === 'Enter') location.hash = '#/robot/' + enc(tr.dataset.robot);
+});
+
+// ---------------------------------------------------------------- robot view
+function openRobotView(id) {
+  closeRobotView();
+  $('robot-title').textContent = id;
+  $('trajectory').replaceChildren();
+  $('skyplot').replaceChildren();
+  $('ts-sats').replaceChildren();
+  $('ts-solve').replaceChildren();
+  view = {
+    id,
+    traj: new TrajectoryPlot($('trajectory')),
+    sky: new SkyPlot($('skyplot')),
+    tsSats: new TimeSeries($('ts-sats'), [{ label: 'used', stroke: '#3ecf8e' }, { label: 'rejected', stroke: '#ff5d5d' }]),
+    tsSolve: new TimeSeries($('ts-solve'), [{ label: 'solve time [ms]', stroke: '#f5b642' }]),
+    lastSatFetch: 0, satBusy: false, satTimer: null, satTNs: undefined,
+    lastImageFetch: 0, imageBusy: false, imageTimer: null, imageUrl: null,
+    t0Ns: null, lastSolveT: null, abort: new AbortController(),
+  };
+  const r = robot(id);
+  if (r.pose) onRobotPose(r);
+  if (r.health) onRobotHealth(r);
+  // Fresh reads; after that the stream drives everything.
+  api.getJson(`/v1/robots/${enc(id)}/pose`, view.abort.signal)
+    .then((j) => { const p = parsePose(j); if (p) { r.pose = p; r.poseWallMs = Date.now(); onRobotPose(r); } })
+    .catch(reportFetchError);
+  api.getJson(`/v1/robots/${enc(id)}/health`, view.abort.signal)
+    .then((j) => { r.health = parseHealth(j); onRobotHealth(r); })
+    .catch(reportFetchError);
+  refreshSatellites(true);
+  refreshImage(true);
+}
+
+function closeRobotView() {
+  if (!view) return;
+  view.abort.abort();
+  clearTimeout(view.satTimer);
+  clearTimeout(view.imageTimer);
+  if (view.imageUrl) URL.revokeObjectURL(view.imageUrl);
+  $('sky-image').removeAttribute('src');
+  view = null;
+}
+
+function relS(tNs) {
+  if (tNs === null) return null;
+  if (view.t0Ns === null) view.t0Ns = tNs;
+  return (tNs - view.t0Ns) / 1e9;
+}
+
+function onRobotPose(r) {
+  if (!view || view.id !== r.id) return;
+  const p = r.pose;
+  $('r-state').textContent = p.state || '—';
+  $('r-quality').textContent = fmt(p.quality) + (p.valid ? '' : ' (invalid)');
+  $('r-enu').textContent = p.enu ? p.enu.map((x) => fmt(x, 2)).join(', ') : '—';
+  $('r-lla').textContent = p.lla ? `${p.lla[0].toFixed(7)}, ${p.lla[1].toFixed(7)}, ${p.lla[2].toFixed(1)}` : '—';
+  $('r-sigma').textContent = fmt(p.sigmaH, 2);
+  if (p.tNs !== view.lastPoseT) {
+    if (p.tNs !== null && view.lastPoseT != null && p.tNs < view.lastPoseT) {  // replay looped: start over
+      view.traj.clear();
+      view.t0Ns = null;
+    }
+    view.lastPoseT = p.tNs;
+    if (p.valid) view.traj.add(p.enu, p.gtEnu);
+  }
+  $('gt-note').textContent = view.traj.gt.length ? '' : '(not provided by the API)';
+  refreshSatellites(false);
+  refreshImage(false);
+}
+
+function onRobotHealth(r) {
+  if (!view || view.id !== r.id) return;
+  const h = r.health;
+  setLevel($('r-health'), h.level);
+  const rows = h.components.map((c) => {
+    const tr = document.createElement('tr');
+    tr.dataset.component = c.name;
+    const vals = Array.isArray(c.values) ? c.values.map((v) => [v.key || v.name, v.value]) : Object.entries(c.values || {});
+    const cells = [c.name, null, c.message || '', vals.map(([k, v]) => `${k}=${typeof v === 'number' ? +v.toPrecision(4) : v}`).join('  ')];
+    cells.forEach((t, i) => {
+      const td = document.createElement('td');
+      if (i === 1) td.appendChild(levelBadge(c.level)); else td.textContent = t;
+      if (i === 3) td.className = 'values';
+      tr.appendChild(td);
+    });
+    return tr;
+  });
+  $('health-table').querySelector('tbody').replaceChildren(...rows);
+  const solveMs = findValue(h, [/solve_time_ms/i, /solve.*ms/i, /solve/i]);
+  const t = r.pose ? relS(r.pose.tNs) : null;
+  if (solveMs !== null && t !== null && t !== view.lastSolveT) {
+    view.lastSolveT = t;
+    view.tsSolve.push(t, [solveMs]);
+  }
+}
+
+// Throttled, never overlapping: the stream says "new pose", we read the satellites of it.
+function refreshSatellites(now) {
+  if (!view || view.satBusy) return;
+  const wait = now ? 0 : view.lastSatFetch + SAT_REFRESH_MS - Date.now();
+  if (wait > 0) {
+    if (!view.satTimer) view.satTimer = setTimeout(() => { if (view) { view.satTimer = null; refreshSatellites(true); } }, wait);
+    return;
+  }
+  const v = view;
+  v.satBusy = true;
+  v.lastSatFetch = Date.now();
+  api.getJson(`/v1/robots/${enc(v.id)}/satellites`, v.abort.signal)
+    .then((j) => { if (view === v) drawSatellites(parseSatellites(j)); })
+    .catch(reportFetchError)
+    .finally(() => { v.satBusy = false; });
+}
+
+function drawSatellites({ tNs, satellites }) {
+  const counts = view.sky.update(satellites, tNs);
+  const used = satellites.filter((s) => s.used).length;
+  $('sky-counts').textContent = `${satellites.length} tracked · ${used} used · LOS ${counts.LOS} · NLOS ${counts.NLOS}` +
+    ` · out of view ${counts.OUT_OF_VIEW} · unknown ${counts.UNKNOWN}`;
+  if (tNs !== view.satTNs) {
+    view.satTNs = tNs;
+    const t = relS(tNs);
+    if (t !== null) view.tsSats.push(t, [used, satellites.length - used]);
+  }
+  const rows = [...satellites].sort((a, b) => a.id.localeCompare(b.id)).map((s) => {
+    const tr = document.createElement('tr');
+    tr.className = 'v-' + s.verdict;
+    [s.id, s.system, fmt(s.azDeg, 1), fmt(s.elDeg, 1), s.verdict, s.used ? 'yes' : 'no', s.reason, fmt(s.cn0, 1), fmt(s.residual, 2)]
+      .forEach((t) => { const td = document.createElement('td'); td.textContent = t; tr.appendChild(td); });
+    return tr;
+  });
+  $('sat-table').querySelector('tbody').replaceChildren(...rows);
+}
+
+function refreshImage(now) {
+  if (!view || view.imageBusy) return;
+  const wait = now ? 0 : view.lastImageFetch + IMAGE_REFRESH_MS - Date.now();
+  if (wait > 0) {
+    if (!view.imageTimer) view.imageTimer = setTimeout(() => { if (view) { view.imageTimer = null; refreshImage(true); } }, wait);
+    return;
+  }
+  const v = view;
+  v.imageBusy = true;
+  v.lastImageFetch = Date.now();
+  api.getImageUrl(`/v1/robots/${enc(v.id)}/sky.png`, v.abort.signal)
+    .then((url) => {
+      if (view !== v) { if (url) URL.revokeObjectURL(url); return; }
+      const img = $('sky-image');
+      if (!url) { $('sky-image-note').textContent = '(no sky image yet)'; return; }
+      const old = v.imageUrl;
+      v.imageUrl = url;
+      img.onload = () => { if (old) URL.revokeObjectURL(old); };
+      img.src = url;
+      $('sky-image-note').textContent = `updated ${new Date().toLocaleTimeString()}`;
+    })
+    .catch(reportFetchError)
+    .finally(() => { v.imageBusy = false; });
+}
+
+// ---------------------------------------------------------------- stream
+let eventCount = 0;
+function handleEvent(ev) {
+  $('stream-status').dataset.events = String(++eventCount);
+  let d;
+  try { d = JSON.parse(ev.data); } catch (_) { return; }  // keep-alives and non-JSON data
+  const type = ev.type !== 'message' ? ev.type : (d.type || d.event || 'message');
+  const id = d.robot_id ?? d.robot ?? d.id;
+  if (id === undefined || id === null) {
+    if (type === 'health' && d.level) setLevel($('server-health'), String(d.level).toUpperCase());
+    return;
+  }
+  const isNew = !robots.has(String(id));
+  const r = robot(String(id));
+  if (type === 'pose') {
+    const p = parsePose(d.pose || d);
+    if (p) { r.pose = p; r.poseWallMs = Date.now(); onRobotPose(r); }
+  } else if (type === 'health') {
+    r.health = parseHealth(d.health || d);
+    onRobotHealth(r);
+    updateServerLevel();
+  }
+  if (isNew) scheduleFleetRender();
+}
+
+function updateServerLevel() {
+  const lv = worstLevel([...robots.values()].map(robotLevel));
+  if (lv) setLevel($('server-health'), lv);
+}
+
+function setStreamState(state, detail) {
+  const s = $('stream-status');
+  s.dataset.state = state;
+  s.textContent = 'stream: ' + state;
+  s.title = detail ? String(detail.message || detail) : '';
+  if (state === 'unauthorized') showLogin('The server refused the token (401).');
+}
+
+// ---------------------------------------------------------------- startup, routing, login
+let fleetRenderPending = false;
+function scheduleFleetRender() {
+  if (fleetRenderPending) return;
+  fleetRenderPending = true;
+  requestAnimationFrame(() => { fleetRenderPending = false; if (route.view === 'fleet') renderFleet(); });
+}
+
+function reportFetchError(e) {
+  if (e && e.name === 'AbortError') return;
+  if (e instanceof api.ApiError && e.status === 401) { showLogin('The server refused the token (401).'); return; }
+  if (e instanceof api.ApiError && e.status === 404) return;  // no such data yet for this robot
+  showError('request failed: ' + (e && e.message ? e.message : e));
+}
+
+function parseRoute() {
+  const m = /^#\/robot\/(.+)$/.exec(location.hash);
+  return m ? { view: 'robot', id: decodeURIComponent(m[1]) } : { view: 'fleet' };
+}
+
+function applyRoute() {
+  route = parseRoute();
+  $('fleet-view').hidden = route.view !== 'fleet';
+  $('robot-view').hidden = route.view !== 'robot';
+  if (route.view === 'robot') {
+    if (!view || view.id !== route.id) openRobotView(route.id);
+    document.title = `${route.id} · Sky-GVINS`;
+  } else {
+    closeRobotView();
+    renderFleet();
+    document.title = 'Sky-GVINS fleet';
+  }
+}
+
+function showLogin(msg) {
+  if (stream) { stream.stop(); stream = null; }
+  $('login').hidden = false;
+  $('fleet-view').hidden = true;
+  $('robot-view').hidden = true;
+  $('login-error').textContent = msg || '';
+  $('logout').hidden = true;
+}
+
+async function connect() {
+  $('login').hidden = true;
+  $('logout').hidden = !api.getToken();
+  showError('');
+  try {
+    const list = robotList(await api.getJson('/v1/robots'));
+    for (const s of list) robot(s.id).summary = s;
+    const sh = await api.getJson('/v1/health').catch(() => null);
+    if (sh) setLevel($('server-health'), parseHealth(sh).level);
+    // Initial pose and health of every robot, so the fleet table is full before the first event.
+    await Promise.all(list.map(async (s) => {
+      const r = robot(s.id);
+      const [p, h] = await Promise.all([
+        api.getJson(`/v1/robots/${enc(s.id)}/pose`).catch((e) => { reportFetchError(e); return null; }),
+        api.getJson(`/v1/robots/${enc(s.id)}/health`).catch((e) => { reportFetchError(e); return null; }),
+      ]);
+      if (p) { r.pose = parsePose(p); r.poseWallMs = Date.now(); }
+      if (h) r.health = parseHealth(h);
+    }));
+  } catch (e) {
+    if (e instanceof api.ApiError && e.status === 401) { showLogin(api.getToken() ? 'The server refused the token (401).' : ''); return; }
+    showError('cannot reach the server: ' + (e.message || e));
+  }
+  applyRoute();
+  if (!stream) stream = new api.EventStream('/v1/stream', { onEvent: handleEvent, onState: setStreamState }).start();
+}
+
+$('login-form').addEventListener('submit', (e) => {
+  e.preventDefault();
+  api.setToken($('login-token').value.trim());
+  $('login-token').value = '';
+  connect();
+});
+$('logout').addEventListener('click', () => { api.clearToken(); showLogin(''); });
+window.addEventListener('hashchange', () => { if ($('login').hidden) applyRoute(); });
+setInterval(() => {  // ages keep counting between events
+  if (route.view === 'fleet' && $('login').hidden) renderFleet();
+  if (view) { const r = robots.get(view.id); $('r-age').textContent = fmtAge(r ? poseAgeS(r) : null); }
+}, 500);
+
+api.takeTokenFromFragment();
+connect();
