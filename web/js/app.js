@@ -172,6 +172,7 @@ function onRobotPose(r) {
     if (p.valid) view.traj.add(p.enu, p.gtEnu);
   }
   $('gt-note').textContent = view.traj.gt.length ? '' : '(not provided by the API)';
+  $('traj-frame').textContent = p.frame === 'local' ? 'local frame (not yet GNSS-anchored)' : p.frame === 'enu' ? 'ENU of the anchor' : '';
   refreshSatellites(false);
   refreshImage(false);
 }
@@ -180,6 +181,7 @@ function onRobotHealth(r) {
   if (!view || view.id !== r.id) return;
   const h = r.health;
   setLevel($('r-health'), h.level);
+  $('r-waiting').textContent = h.waitingFor ? `waiting for: ${h.waitingFor}` : '';
   const rows = h.components.map((c) => {
     const tr = document.createElement('tr');
     tr.dataset.component = c.name;
@@ -219,11 +221,12 @@ function refreshSatellites(now) {
     .finally(() => { v.satBusy = false; });
 }
 
-function drawSatellites({ tNs, satellites }) {
+function drawSatellites({ tNs, satellites, maskValid, maskReason }) {
   const counts = view.sky.update(satellites, tNs);
   const used = satellites.filter((s) => s.used).length;
   $('sky-counts').textContent = `${satellites.length} tracked · ${used} used · LOS ${counts.LOS} · NLOS ${counts.NLOS}` +
     ` · out of view ${counts.OUT_OF_VIEW} · unknown ${counts.UNKNOWN}`;
+  $('sky-mask').textContent = maskValid === false ? `sky mask not used: ${maskReason || 'invalid'} (elevation mask fallback)` : '';
   if (tNs !== view.satTNs) {
     view.satTNs = tNs;
     const t = relS(tNs);
@@ -232,7 +235,8 @@ function drawSatellites({ tNs, satellites }) {
   const rows = [...satellites].sort((a, b) => a.id.localeCompare(b.id)).map((s) => {
     const tr = document.createElement('tr');
     tr.className = 'v-' + s.verdict;
-    [s.id, s.system, fmt(s.azDeg, 1), fmt(s.elDeg, 1), s.verdict, s.used ? 'yes' : 'no', s.reason, fmt(s.cn0, 1), fmt(s.residual, 2)]
+    [s.id, s.system, fmt(s.azDeg, 1), fmt(s.elDeg, 1), s.verdict, s.used ? 'yes' : 'no',
+      [s.reason, s.detail].filter(Boolean).join(' — '), fmt(s.cn0, 1), fmt(s.residual, 2)]
       .forEach((t) => { const td = document.createElement('td'); td.textContent = t; tr.appendChild(td); });
     return tr;
   });

@@ -41,7 +41,7 @@ export function robotList(json) {
 
 export function parsePose(p) {
   if (!p || typeof p !== 'object') return null;
-  const enu = vec3(first(p, ['enu', 'p_enu', 'position_enu']), ['e', 'n', 'u']) ||
+  const enu = vec3(first(p, ['p_enu_m', 'enu', 'p_enu', 'position_enu']), ['e', 'n', 'u']) ||
               vec3(first(p, ['enu', 'p_enu']), ['east', 'north', 'up']) ||
               vec3(first(p, ['enu', 'p_enu']), ['x', 'y', 'z']);
   const llaRaw = first(p, ['lla', 'llh', 'geodetic']);
@@ -53,13 +53,23 @@ export function parsePose(p) {
     tNs: num(first(p, ['t_ns', 'time_ns', 'stamp_ns'])),
     state: first(p, ['state', 'estimator_state']) || null,
     valid: p.valid === undefined ? true : Boolean(p.valid),
-    quality: first(p, ['quality', 'fix_quality', 'mode']) ?? null,
+    frame: first(p, ['frame']) || null,
+    global: p.global === undefined ? null : Boolean(p.global),
+    quality: first(p, ['quality', 'fix_quality']) ?? poseQuality(p),
     ageS: num(first(p, ['age_s', 'age'])),
     enu,
     lla: lla && lla.every((x) => x !== null) ? lla : null,
     sigmaH: horizontalSigma(p),
     gtEnu: gt ? (vec3(first(gt, ['enu', 'p_enu']) || gt, ['e', 'n', 'u']) || vec3(gt, ['x', 'y', 'z'])) : null,
   };
+}
+
+// What the pose is good for: GNSS-anchored (global) or only in the estimator's local frame.
+function poseQuality(p) {
+  if (p.valid === false) return 'invalid';
+  if (p.global === true) return 'global';
+  if (p.global === false) return 'local only';
+  return null;
 }
 
 // Horizontal 1-sigma from the ENU position covariance (row-major 3x3 or 6x6, or named terms).
@@ -85,7 +95,7 @@ export function parseSatellites(json) {
   const sats = list.map((s) => {
     const system = first(s, ['system', 'constellation', 'sys']) || '';
     const prn = first(s, ['prn', 'svid', 'sv']);
-    let id = first(s, ['sat_id', 'sat', 'id', 'name']);
+    let id = first(s, ['sat', 'sat_id', 'id', 'name']);
     if (id === undefined) id = `${String(system).slice(0, 1) || '?'}${prn !== undefined ? String(prn).padStart(2, '0') : ''}`;
     let verdict = String(first(s, ['verdict', 'visibility']) || 'UNKNOWN').toUpperCase();
     if (!VERDICTS.includes(verdict)) verdict = 'UNKNOWN';
@@ -97,6 +107,8 @@ export function parseSatellites(json) {
       elDeg: num(first(s, ['el_deg', 'elevation_deg', 'el'])),
       verdict,
       reason: first(s, ['reason', 'rejection', 'why']) || '',
+      detail: first(s, ['detail']) || '',
+      inImage: s.in_image === undefined ? null : Boolean(s.in_image),
       used: Boolean(first(s, ['used', 'in_solution'])),
       cn0: num(first(s, ['cn0_dbhz', 'cn0', 'cn0_db_hz'])),
       residual: num(first(s, ['residual_m', 'residual'])),
@@ -104,6 +116,8 @@ export function parseSatellites(json) {
   });
   return {
     tNs: Array.isArray(json) ? null : num(first(json, ['t_ns', 'time_ns', 'epoch_t_ns'])),
+    maskValid: Array.isArray(json) || json.mask_valid === undefined ? null : Boolean(json.mask_valid),
+    maskReason: Array.isArray(json) ? '' : first(json, ['mask_reason']) || '',
     satellites: sats,
   };
 }
@@ -123,6 +137,8 @@ export function parseHealth(json) {
   return {
     robotId: first(json, ['robot_id', 'id']),
     level: overall ? String(overall).toUpperCase() : worstLevel(components.map((c) => c.level)),
+    state: first(json, ['state']) || null,
+    waitingFor: first(json, ['waiting_for']) || '',
     components,
   };
 }

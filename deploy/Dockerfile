@@ -1,0 +1,86 @@
+# Sky-GVINS service image: skygvins-server, the `skygvins` tool (sim, replay, ...) and skygvins-cli.
+#
+#   podman build --format docker -f deploy/Dockerfile -t skygvins:dev .      (or: docker build ...)
+#
+# Two stages. `build` has the compilers and -dev packages and builds the three programs; `runtime`
+# starts again from the bare base image and receives only the programs, the dashboard (web/), the
+# DDS profile and the exact shared libraries the programs load (their ldd closure, minus what the
+# base image already has), with each library's Debian copyright file.
+# BASE_IMAGE: any Debian 12 (bookworm) image; tests/deploy builds one locally with debootstrap.
+ARG BASE_IMAGE=docker.io/library/debian:bookworm-slim
+
+FROM ${BASE_IMAGE} AS build
+ARG JOBS=2
+# Build path: tests/deploy/run.sh sets it to the host checkout's path so that a ccache mounted at
+# /ccache hits the host's cache (ccache hashes absolute paths); any path works.
+ARG SRC_DIR=/src
+ARG TARGETS="skygvins-server skygvins skygvins-cli"
+ENV DEBIAN_FRONTEND=noninteractive
+RUN dpkg-query -W -f '${Package}\n' | sort -u > /base-packages.txt
+COPY scripts/deps/ /tmp/deps/
+# Build dependencies: the project's Debian package lists, less what only tests, benchmarks and the
+# browser test use.
+RUN grep -hv '^\s*#' /tmp/deps/*.txt | sed 's/#.*//; s/\s//g' | grep -v '^$' | sort -u \
+      | grep -vxE 'clang|libclang-rt-.*|rtklib|chromium|nodejs|npm|git|libgtest-dev|libgmock-dev|libbenchmark-dev|wrk|nginx.*|podman|runc|debootstrap|docker-compose|imagemagick' \
+      > /tmp/build-packages.txt \
+ && apt-get update \
+ && xargs -a /tmp/build-packages.txt apt-get install -y --no-install-recommends ccache \
+ && rm -rf /var/lib/apt/lists/*
+WORKDIR ${SRC_DIR}
+COPY . .
+RUN export CCACHE_DIR=/ccache CCACHE_BASEDIR=${SRC_DIR} \
+ && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DSKYGVINS_BUILD_TESTS=OFF -DSKYGVINS_BUILD_BENCH=OFF \
+ && cmake --build build -j "${JOBS}" --target ${TARGETS} \
+ && mkdir -p /opt/skygvins/bin /opt/skygvins/lib /opt/skygvins/share/skygvins \
+ && for t in ${TARGETS}; do \
+      f="$(find build -type f -name "$t" -perm -u+x | head -1)"; \
+      test -n "$f" || { echo "no binary for target $t" >&2; exit 1; }; \
+      install -s "$f" /opt/skygvins/bin/; \
+    done \
+ && cp -r web /opt/skygvins/share/skygvins/web \
+ && if [ -d proto ]; then mkdir -p /opt/skygvins/share/skygvins/proto \
+      && find proto -maxdepth 2 \( -name '*.xml' -o -name '*.yaml' \) -exec cp {} /opt/skygvins/share/skygvins/proto/ \; ; fi \
+ && rm -rf build
+# The shared libraries the programs need that the base image lacks, found by ldd (the closure).
+RUN set -e; cd /opt/skygvins; : > share/skygvins/runtime-packages.txt; \
+    ldd bin/* | awk '/=> \//{print $3}' | sort -u | while read -r lib; do \
+      real="$(readlink -f "$lib")"; \
+      pkg="$(dpkg -S "$lib" 2>/dev/null || dpkg -S "$real" 2>/dev/null || dpkg -S "/usr$lib" 2>/dev/null || dpkg -S "${lib#/usr}" 2>/dev/null || true)"; \
+      pkg="$(printf '%s' "$pkg" | head -1 | cut -d: -f1)"; \
+      test -n "$pkg" || { echo "library $lib belongs to no package" >&2; exit 1; }; \
+      if grep -qxF "$pkg" /base-packages.txt; then continue; fi; \
+      cp -L "$lib" "lib/$(basename "$lib")"; \
+      echo "$pkg" >> share/skygvins/runtime-packages.txt; \
+    done; \
+    sort -u -o share/skygvins/runtime-packages.txt share/skygvins/runtime-packages.txt; \
+    mkdir -p share/doc; \
+    for p in $(cat share/skygvins/runtime-packages.txt); do \
+      mkdir -p "share/doc/$p"; cp "/usr/share/doc/$p/copyright" "share/doc/$p/" 2>/dev/null || true; \
+    done; \
+    find lib -type f -name '*.so*' -exec strip --strip-unneeded {} + ; \
+    echo "runtime: $(wc -l < share/skygvins/runtime-packages.txt) packages, $(du -sh lib | cut -f1) of libraries"
+
+FROM ${BASE_IMAGE} AS runtime
+ENV DEBIAN_FRONTEND=noninteractive
+# tini is PID 1: it forwards SIGTERM/SIGINT to the program and reaps zombies; the server stops
+# gracefully on SIGTERM (within 2 s) and tini exits with the program's exit code.
+RUN apt-get update && apt-get install -y --no-install-recommends tini \
+ && rm -rf /var/lib/apt/lists/* /var/cache/apt/archives/*.deb
+COPY --from=build /opt/skygvins /opt/skygvins
+RUN echo /opt/skygvins/lib > /etc/ld.so.conf.d/skygvins.conf && ldconfig \
+ && for b in /opt/skygvins/bin/*; do ln -s "$b" /usr/local/bin/; done \
+ && ! ldd /opt/skygvins/bin/* | grep 'not found' \
+ && useradd --system --uid 10001 --user-group --home-dir /var/lib/skygvins --create-home --shell /usr/sbin/nologin skygvins \
+ && mkdir -p /etc/skygvins /data && chown skygvins:skygvins /data
+ENV SKYGVINS_WEB_DIR=/opt/skygvins/share/skygvins/web \
+    SKYGVINS_PORT=8080
+USER 10001:10001
+WORKDIR /var/lib/skygvins
+EXPOSE 8080
+# /livez over bash's /dev/tcp: no HTTP client in the image. Port from SKYGVINS_PORT.
+HEALTHCHECK --interval=10s --timeout=3s --start-period=10s --retries=3 \
+  CMD ["/bin/bash", "-c", "exec 3<>/dev/tcp/127.0.0.1/${SKYGVINS_PORT:-8080} && printf 'GET /livez HTTP/1.0\\r\\nHost: localhost\\r\\n\\r\\n' >&3 && head -n1 <&3 | grep -q ' 200 '"]
+STOPSIGNAL SIGTERM
+ENTRYPOINT ["/usr/bin/tini", "--"]
+CMD ["skygvins-server", "--config", "/etc/skygvins/server.yaml"]

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs what the deployment test needs and the normal build does not (kept out of
+# scripts/deps/ on purpose: `make test` must not pull container tooling). No-op when present.
+#   podman + runc: run OCI containers without a Docker engine; debootstrap: make the base image
+#   locally (no registry is reachable); docker-compose: validate deploy/compose.yaml;
+#   kubectl: render deploy/k8s with its built-in kustomize (offline, no cluster needed).
+set -euo pipefail
+wanted=(podman runc debootstrap docker-compose kubernetes-client)
+missing=()
+for p in "${wanted[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+echo "deploy-test: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,166 @@
+#!/usr/bin/env bash
+# Deployment test (slow; `make deploy-test`). Really builds deploy/Dockerfile and runs it here,
+# without a Docker engine or a registry:
+#   1. installs podman/runc/debootstrap/docker-compose/kubectl if missing (tests/deploy/install.sh)
+#   2. validates deploy/compose.yaml (`docker-compose config`) and renders deploy/k8s (kustomize),
+#      checking the manifests carry probes, limits, the token Secret and a non-root user
+#   3. makes a Debian bookworm base image with debootstrap + `podman import` (cached)
+#   4. builds the image with podman (runc, lowered nofile/nproc ulimits; the host's ccache is
+#      mounted so a warm host build makes the image build fast)
+#   5. simulates a dataset inside the image, starts the server container (the committed
+#      deploy/config/server.yaml with only host, port and DDS domain changed: 127.0.0.1, a free
+#      port, a random domain) and a replay container on host networking sharing the server's IPC
+#      namespace (Fast DDS shared memory), waits for /readyz, reads a pose with the image's
+#      skygvins-cli, runs the image's HEALTHCHECK, checks the token never appears in the logs
+#   6. stops both with SIGTERM and checks they exit 0 well before the stop timeout.
+# Usage: tests/deploy/run.sh [BUILD_DIR]   (BUILD_DIR unused but accepted, as `make deploy-test` passes it)
+# Env: SKYGVINS_IMAGE (default localhost/skygvins:latest), SKYGVINS_DEPLOY_KEEP=1 keeps the work dir.
+set -euo pipefail
+repo="$(cd "$(dirname "$0")/../.." && pwd)"
+cd "$repo"
+image="${SKYGVINS_IMAGE:-localhost/skygvins:latest}"
+base_image="localhost/skygvins-base:bookworm"
+t_start=$(date +%s)
+passed=0
+failed=0
+phase() { echo "== deploy-test [$(( $(date +%s) - t_start )) s] $*"; }
+ok() { echo "ok   $*"; passed=$((passed + 1)); }
+fail() { echo "FAIL $*"; failed=$((failed + 1)); }
+die() { fail "$*"; finish; }
+finish() {
+  echo "deploy-test: total $(( $(date +%s) - t_start )) s"
+  echo "$passed passed, $failed failed"
+  [ "$failed" -eq 0 ] && exit 0 || exit 1
+}
+# Containers: runc (crun is not installed), ulimits lower than the host's hard limits.
+run_opts=(--runtime runc --ulimit nofile=4096:4096 --ulimit nproc=4096:4096)
+
+phase "install"
+"$repo/tests/deploy/install.sh"
+
+phase "static checks"
+if docker-compose -f deploy/compose.yaml config -q; then ok "docker-compose config: deploy/compose.yaml is valid"; else fail "docker-compose config"; fi
+services="$(docker-compose -f deploy/compose.yaml config --services | sort | tr '\n' ' ')"
+[ "$services" = "robot-a robot-b server sim " ] && ok "compose services: $services" || fail "compose services: $services"
+if rendered="$(kubectl kustomize deploy/k8s)"; then
+  ok "kustomize renders deploy/k8s"
+  if python3 - "$rendered" <<'PY'
+import sys, yaml
+docs = {d["kind"]: d for d in yaml.safe_load_all(sys.argv[1]) if d}
+need = {"Deployment", "Service", "ConfigMap", "Secret", "Namespace"}
+assert need <= docs.keys(), f"missing kinds: {need - docs.keys()}"
+pod = docs["Deployment"]["spec"]["template"]["spec"]
+c = pod["containers"][0]
+assert c["livenessProbe"]["httpGet"]["path"] == "/livez", "liveness probe must hit /livez"
+assert c["readinessProbe"]["httpGet"]["path"] == "/readyz", "readiness probe must hit /readyz"
+assert c["resources"]["limits"]["cpu"] and c["resources"]["limits"]["memory"], "resource limits"
+assert pod["securityContext"]["runAsNonRoot"] is True, "non-root"
+vols = {v["name"]: v for v in pod["volumes"]}
+assert any(v.get("secret", {}).get("secretName") == docs["Secret"]["metadata"]["name"] for v in vols.values()), "token Secret mounted"
+assert any(v.get("configMap", {}).get("name") == docs["ConfigMap"]["metadata"]["name"] for v in vols.values()), "ConfigMap mounted"
+assert any(v.get("emptyDir", {}).get("medium") == "Memory" for v in vols.values()), "/dev/shm for Fast DDS"
+svc = docs["Service"]["spec"]
+assert svc["selector"].items() <= docs["Deployment"]["spec"]["template"]["metadata"]["labels"].items(), "Service selects the pods"
+PY
+  then ok "k8s manifests: probes, limits, non-root, Secret, ConfigMap, /dev/shm, Service selector"; else fail "k8s manifest checks"; fi
+else
+  fail "kubectl kustomize deploy/k8s"
+fi
+
+phase "base image"
+"$repo/tests/deploy/make_base_image.sh" "$base_image" || die "base image"
+
+phase "image build"
+build_opts=(--format docker --network host --build-arg BASE_IMAGE="$base_image" --build-arg JOBS=2
+            --build-arg SRC_DIR="$repo")
+ccache_dir="${CCACHE_DIR:-$HOME/.cache/ccache}"
+if command -v ccache >/dev/null && mkdir -p "$ccache_dir" 2>/dev/null; then
+  build_opts+=(-v "$ccache_dir:/ccache")
+fi
+t_build=$(date +%s)
+if podman build "${run_opts[@]}" "${build_opts[@]}" -f deploy/Dockerfile -t "$image" . >"${TMPDIR:-/tmp}/skygvins-deploy-build.log" 2>&1; then
+  ok "image $image built in $(( $(date +%s) - t_build )) s ($(podman image inspect --format '{{.Size}}' "$image" | awk '{printf "%.0f MB", $1/1e6}'))"
+else
+  tail -40 "${TMPDIR:-/tmp}/skygvins-deploy-build.log"
+  die "podman build (log ${TMPDIR:-/tmp}/skygvins-deploy-build.log)"
+fi
+grep -E '^runtime: ' "${TMPDIR:-/tmp}/skygvins-deploy-build.log" | tail -1 || true
+user="$(podman image inspect --format '{{.Config.User}}' "$image")"
+[ "${user%%:*}" = "10001" ] && ok "image runs as non-root user $user" || fail "image user is '$user'"
+hc="$(podman image inspect --format '{{json .Config.Healthcheck}}' "$image")"
+echo "$hc" | grep -q '/livez' && ok "image HEALTHCHECK probes /livez" || fail "image HEALTHCHECK: $hc"
+
+phase "run server and replay"
+work="$(mktemp -d /tmp/skygvins-deploy.XXXXXX)"
+tag="skygvins-deploy-$$"
+cleanup() {
+  podman rm -f -t 0 "$tag-replay" "$tag-server" >/dev/null 2>&1 || true
+  if [ "${SKYGVINS_DEPLOY_KEEP:-0}" = 1 ]; then echo "work dir kept: $work"; else rm -rf "$work"; fi
+}
+trap cleanup EXIT
+mkdir -p "$work/data"
+chmod 0777 "$work/data"   # the containers' uid 10001 writes the dataset
+token="$(head -c 18 /dev/urandom | base64 | tr '+/' '-_')"
+printf '%s\n' "$token" >"$work/token"
+chmod 0444 "$work/token"
+port="$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
+domain=$(( (RANDOM % 200) + 1 ))
+sed -e "s/^\(  host:\).*/\1 127.0.0.1/" -e "s/^\(  port:\).*/\1 $port/" -e "s/^\(  domain_id:\).*/\1 $domain/" \
+  deploy/config/server.yaml >"$work/server.yaml"
+grep -q "port: $port" "$work/server.yaml" && grep -q "host: 127.0.0.1" "$work/server.yaml" || die "could not adapt deploy/config/server.yaml"
+chmod 0644 "$work/server.yaml"
+
+t_sim=$(date +%s)
+if podman run --rm "${run_opts[@]}" --network none -v "$work/data:/data" "$image" \
+     skygvins sim --scenario street02 --seed 7 --duration 40 --out /data/street02 --quiet >"$work/sim.log" 2>&1; then
+  ok "skygvins sim in the image wrote a dataset in $(( $(date +%s) - t_sim )) s"
+else
+  cat "$work/sim.log"; die "skygvins sim in the image"
+fi
+
+podman run -d --name "$tag-server" "${run_opts[@]}" --network host --ipc shareable --shm-size 256m \
+  --read-only --health-interval disable \
+  -v "$work/server.yaml:/etc/skygvins/server.yaml:ro" \
+  -v "$repo/proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro" \
+  -v "$work/token:/run/secrets/skygvins_token:ro" \
+  "$image" skygvins-server --config /etc/skygvins/server.yaml >/dev/null || die "server container did not start"
+url="http://127.0.0.1:$port"
+ready=0
+for _ in $(seq 1 120); do
+  if curl -fsS -o /dev/null --max-time 1 "$url/readyz"; then ready=1; break; fi
+  if [ "$(podman inspect --format '{{.State.Running}}' "$tag-server")" != true ]; then break; fi
+  sleep 0.25
+done
+if [ $ready = 1 ]; then ok "server container ready on $url (/readyz 200)"; else podman logs "$tag-server" | tail -30; die "server never became ready"; fi
+code="$(curl -s -o /dev/null -w '%{http_code}' "$url/v1/robots")"
+[ "$code" = 401 ] && ok "API without token: 401" || fail "API without token: $code"
+
+podman run -d --name "$tag-replay" "${run_opts[@]}" --network host --ipc "container:$tag-server" --read-only \
+  -v "$work/data:/data:ro" \
+  -v "$repo/proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro" \
+  "$image" skygvins replay --dataset /data/street02 --robot-id robot-a --loop --domain "$domain" >/dev/null \
+  || die "replay container did not start"
+
+pose=""
+for _ in $(seq 1 120); do
+  if pose="$(podman run --rm "${run_opts[@]}" --network host -v "$work/token:/run/secrets/skygvins_token:ro" "$image" \
+               skygvins-cli pose robot-a --server "$url" --token-file /run/secrets/skygvins_token 2>&1)"; then break; fi
+  pose=""
+  sleep 0.5
+done
+if [ -n "$pose" ]; then ok "skygvins-cli in the image read a pose of robot-a"; echo "$pose" | sed 's/^/     /' | head -12
+else podman logs "$tag-replay" | tail -20; fail "no pose for robot-a through skygvins-cli"; fi
+
+if [ "$(podman healthcheck run "$tag-server" 2>&1)" = "healthy" ]; then ok "image HEALTHCHECK: healthy"; else fail "image HEALTHCHECK not healthy"; fi
+if podman logs "$tag-server" 2>&1 | grep -qF "$token"; then fail "the token appears in the server log"; else ok "token not in the server log"; fi
+
+phase "SIGTERM"
+for c in replay server; do
+  t0=$(date +%s%N)
+  podman stop -t 10 "$tag-$c" >/dev/null   # STOPSIGNAL SIGTERM; SIGKILL only after 10 s
+  ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+  rc="$(podman inspect --format '{{.State.ExitCode}}' "$tag-$c")"
+  if [ "$rc" = 0 ] && [ "$ms" -lt 5000 ]; then ok "$c: SIGTERM -> exit 0 in $ms ms"
+  else podman logs "$tag-$c" 2>&1 | tail -10; fail "$c: SIGTERM -> exit code $rc after $ms ms"; fi
+done
+finish
