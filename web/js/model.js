@@ -30,7 +30,7 @@ function first(obj, names) {
 // [x, y, z] from either an array or an object with named axes.
 export function vec3(v, names) {
   if (Array.isArray(v) && v.length >= 3) return v.slice(0, 3).map(num);
-  if (v && typeof v === 'object') return names.map((n) => num(v[n]));
+  if (v && typeof v === 'object' && names.every((n) => n in v)) return names.map((n) => num(v[n]));
   return null;
 }
 
