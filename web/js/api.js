@@ -1,16 +1,17 @@
-// HTTP access to skygvins-server: bearer token, JSON requests, authenticated images and the
-// Server-Sent Events stream.
+// HTTP access to skygvins-server: session login, JSON requests, images and the Server-Sent
+// Events stream.
 //
-// Token choice: a browser EventSource cannot send an Authorization header, and an <img src>
-// cannot either. Instead of putting the token in a URL (it would land in server logs, proxy logs
-// and the browser history) or in a cookie (it would need CSRF protection), the dashboard sends
-// every request, the stream included, with fetch() and `Authorization: Bearer <token>`: the event
-// stream is read from the fetch body (ReadableStream) and parsed as text/event-stream here, and
-// images are fetched as blobs and shown through object URLs. The token comes from the login form
-// or from the URL fragment `#token=...` (a fragment is never sent to a server); it is kept in
-// sessionStorage (this tab only, gone when the tab closes) and removed from the address bar.
-
-const TOKEN_KEY = 'skygvins.token';
+// Token choice: a browser EventSource cannot send an Authorization header, nor can an <img>.
+// Rather than putting the token in a URL (it would land in logs and the browser history), the
+// dashboard uses the server's browser session: the operator's token is sent once in the body of
+// POST /v1/session, the server answers with an HttpOnly, SameSite=Strict session cookie, and the
+// token itself is not kept by the page (page scripts cannot read the cookie either). Every later
+// request, the event stream included, is authenticated by that cookie. The stream is read with
+// fetch() (a ReadableStream parsed as text/event-stream below) instead of EventSource so the page
+// sees HTTP status codes (401: log in again; 429: too many streams, back off). Sky images are
+// fetched and shown as data: URLs, which the server's Content-Security-Policy (img-src 'self'
+// data:) allows. A token may also come in the URL fragment (#token=..., never sent to a server,
+// removed from the address bar at once), for links and the browser test.
 
 export class ApiError extends Error {
   constructor(status, code, message) {
@@ -20,24 +21,14 @@ export class ApiError extends Error {
   }
 }
 
+// The token from the URL fragment, removed from the address bar; '' when there is none.
 export function takeTokenFromFragment() {
   const m = /(?:^#|[#&])token=([^&]*)/.exec(window.location.hash);
-  if (!m) return;
-  sessionStorage.setItem(TOKEN_KEY, decodeURIComponent(m[1]));
+  if (!m) return '';
   const rest = window.location.hash.replace(/[#&]?token=[^&]*/, '').replace(/^&/, '');
   const hash = rest && rest !== '#' ? (rest.startsWith('#') ? rest : '#' + rest) : '#/';
   history.replaceState(null, '', window.location.pathname + window.location.search + hash);
-}
-
-export function getToken() { return sessionStorage.getItem(TOKEN_KEY) || ''; }
-export function setToken(t) { sessionStorage.setItem(TOKEN_KEY, t); }
-export function clearToken() { sessionStorage.removeItem(TOKEN_KEY); }
-
-function headers(extra) {
-  const h = Object.assign({}, extra);
-  const t = getToken();
-  if (t) h.Authorization = 'Bearer ' + t;
-  return h;
+  return decodeURIComponent(m[1]);
 }
 
 async function errorFrom(resp) {
@@ -54,18 +45,41 @@ async function errorFrom(resp) {
   return new ApiError(resp.status, code, message);
 }
 
-export async function getJson(path, signal) {
-  const resp = await fetch(path, { headers: headers({ Accept: 'application/json' }), signal, cache: 'no-store' });
+const opts = (accept, signal) => ({ headers: { Accept: accept }, credentials: 'same-origin', cache: 'no-store', signal });
+
+// Exchanges the token for the session cookie (POST /v1/session). Throws ApiError (401) on a bad token.
+export async function login(token) {
+  const resp = await fetch('/v1/session', {
+    method: 'POST', credentials: 'same-origin', cache: 'no-store',
+    headers: { 'Content-Type': 'application/json', Accept: 'application/json' },
+    body: JSON.stringify({ token }),
+  });
   if (!resp.ok) throw await errorFrom(resp);
   return resp.json();
 }
 
-// Returns an object URL for an authenticated image, or null when the server has none (404).
-export async function getImageUrl(path, signal) {
-  const resp = await fetch(path, { headers: headers({ Accept: 'image/png' }), signal, cache: 'no-store' });
+export async function logout() {
+  await fetch('/v1/session', { method: 'DELETE', credentials: 'same-origin', cache: 'no-store' }).catch(() => {});
+}
+
+export async function getJson(path, signal) {
+  const resp = await fetch(path, opts('application/json', signal));
+  if (!resp.ok) throw await errorFrom(resp);
+  return resp.json();
+}
+
+// The image as a data: URL, or null when the server has none yet (404).
+export async function getImageDataUrl(path, signal) {
+  const resp = await fetch(path, opts('image/png', signal));
   if (resp.status === 404) return null;
   if (!resp.ok) throw await errorFrom(resp);
-  return URL.createObjectURL(await resp.blob());
+  const blob = await resp.blob();
+  return new Promise((resolve, reject) => {
+    const r = new FileReader();
+    r.onload = () => resolve(r.result);
+    r.onerror = () => reject(r.error);
+    r.readAsDataURL(blob);
+  });
 }
 
 // Parses text/event-stream chunks (WHATWG HTML "server-sent events" interpretation rules).
@@ -124,14 +138,14 @@ export class EventStream {
       this.controller = new AbortController();
       this.h.onState('connecting');
       try {
-        const resp = await fetch(this.path, {
-          headers: headers({ Accept: 'text/event-stream' }),
-          signal: this.controller.signal,
-          cache: 'no-store',
-        });
+        const resp = await fetch(this.path, opts('text/event-stream', this.controller.signal));
         if (resp.status === 401) {
           this.h.onState('unauthorized', await errorFrom(resp));
           return;
+        }
+        if (resp.status === 429) {  // too many open streams: wait as told, at least 5 s
+          const retry = Number(resp.headers.get('Retry-After')) || 5;
+          this.backoffMs = Math.max(this.backoffMs, retry * 2000);  // the wait below is 0.5..1.5x
         }
         if (!resp.ok || !resp.body) throw await errorFrom(resp);
         this.h.onState('open');

@@ -122,7 +122,7 @@ function openRobotView(id) {
     tsSats: new TimeSeries($('ts-sats'), [{ label: 'used', stroke: '#3ecf8e' }, { label: 'rejected', stroke: '#ff5d5d' }]),
     tsSolve: new TimeSeries($('ts-solve'), [{ label: 'solve time [ms]', stroke: '#f5b642' }]),
     lastSatFetch: 0, satBusy: false, satTimer: null, satTNs: undefined,
-    lastImageFetch: 0, imageBusy: false, imageTimer: null, imageUrl: null,
+    lastImageFetch: 0, imageBusy: false, imageTimer: null,
     t0Ns: null, lastSolveT: null, abort: new AbortController(),
   };
   const r = robot(id);
@@ -144,7 +144,6 @@ function closeRobotView() {
   view.abort.abort();
   clearTimeout(view.satTimer);
   clearTimeout(view.imageTimer);
-  if (view.imageUrl) URL.revokeObjectURL(view.imageUrl);
   $('sky-image').removeAttribute('src');
   view = null;
 }
@@ -253,15 +252,11 @@ function refreshImage(now) {
   const v = view;
   v.imageBusy = true;
   v.lastImageFetch = Date.now();
-  api.getImageUrl(`/v1/robots/${enc(v.id)}/sky.png`, v.abort.signal)
+  api.getImageDataUrl(`/v1/robots/${enc(v.id)}/sky.png`, v.abort.signal)
     .then((url) => {
-      if (view !== v) { if (url) URL.revokeObjectURL(url); return; }
-      const img = $('sky-image');
+      if (view !== v) return;
       if (!url) { $('sky-image-note').textContent = '(no sky image yet)'; return; }
-      const old = v.imageUrl;
-      v.imageUrl = url;
-      img.onload = () => { if (old) URL.revokeObjectURL(old); };
-      img.src = url;
+      $('sky-image').src = url;
       $('sky-image-note').textContent = `updated ${new Date().toLocaleTimeString()}`;
     })
     .catch(reportFetchError)
@@ -351,7 +346,7 @@ function showLogin(msg) {
 
 async function connect() {
   $('login').hidden = true;
-  $('logout').hidden = !api.getToken();
+  $('logout').hidden = false;
   showError('');
   try {
     const list = robotList(await api.getJson('/v1/robots'));
@@ -369,25 +364,38 @@ async function connect() {
       if (h) r.health = parseHealth(h);
     }));
   } catch (e) {
-    if (e instanceof api.ApiError && e.status === 401) { showLogin(api.getToken() ? 'The server refused the token (401).' : ''); return; }
+    if (e instanceof api.ApiError && e.status === 401) { showLogin(''); return; }
     showError('cannot reach the server: ' + (e.message || e));
   }
   applyRoute();
   if (!stream) stream = new api.EventStream('/v1/stream', { onEvent: handleEvent, onState: setStreamState }).start();
 }
 
-$('login-form').addEventListener('submit', (e) => {
+async function loginWith(token) {
+  try {
+    await api.login(token);
+    return true;
+  } catch (e) {
+    showLogin(e instanceof api.ApiError && e.status === 401 ? 'The server refused the token (401).' : 'login failed: ' + (e.message || e));
+    return false;
+  }
+}
+
+$('login-form').addEventListener('submit', async (e) => {
   e.preventDefault();
-  api.setToken($('login-token').value.trim());
+  const token = $('login-token').value.trim();
   $('login-token').value = '';
-  connect();
+  if (await loginWith(token)) connect();
 });
-$('logout').addEventListener('click', () => { api.clearToken(); showLogin(''); });
+$('logout').addEventListener('click', async () => { await api.logout(); showLogin(''); });
 window.addEventListener('hashchange', () => { if ($('login').hidden) applyRoute(); });
 setInterval(() => {  // ages keep counting between events
   if (route.view === 'fleet' && $('login').hidden) renderFleet();
   if (view) { const r = robots.get(view.id); $('r-age').textContent = fmtAge(r ? poseAgeS(r) : null); }
 }, 500);
 
-api.takeTokenFromFragment();
-connect();
+(async () => {
+  const token = api.takeTokenFromFragment();
+  if (token && !(await loginWith(token))) return;
+  connect();  // with the session cookie of this or an earlier login; a 401 shows the login form
+})();
