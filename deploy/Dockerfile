@@ -66,7 +66,7 @@ ENV DEBIAN_FRONTEND=noninteractive
 # tini is PID 1: it forwards SIGTERM/SIGINT to the program and reaps zombies; the server stops
 # gracefully on SIGTERM (within 2 s) and tini exits with the program's exit code.
 RUN apt-get update && apt-get install -y --no-install-recommends tini \
- && rm -rf /var/lib/apt/lists/* /var/cache/apt/archives/*.deb
+ && rm -rf /var/lib/apt/lists/* /var/cache/apt/archives/*.deb /var/cache/apt/*.bin
 COPY --from=build /opt/skygvins /opt/skygvins
 RUN echo /opt/skygvins/lib > /etc/ld.so.conf.d/skygvins.conf && ldconfig \
  && for b in /opt/skygvins/bin/*; do ln -s "$b" /usr/local/bin/; done \

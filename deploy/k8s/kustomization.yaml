@@ -8,6 +8,5 @@ resources:
   - secret.yaml
   - deployment.yaml
   - service.yaml
-labels:
-  - pairs:
-      app.kubernetes.io/part-of: skygvins
+commonLabels:                # (also understood by the kustomize inside older kubectl, e.g. Debian's 1.20)
+  app.kubernetes.io/part-of: skygvins

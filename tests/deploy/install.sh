@@ -5,7 +5,9 @@
 #   locally (no registry is reachable); docker-compose: validate deploy/compose.yaml;
 #   kubectl: render deploy/k8s with its built-in kustomize (offline, no cluster needed).
 set -euo pipefail
-wanted=(podman runc debootstrap docker-compose kubernetes-client)
+wanted=(podman runc debootstrap docker-compose)
+# kubectl may already come from another package (it then owns /usr/bin/kubectl): keep that one.
+command -v kubectl >/dev/null || wanted+=(kubernetes-client)
 missing=()
 for p in "${wanted[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -110,6 +110,23 @@ sed -e "s/^\(  host:\).*/\1 127.0.0.1/" -e "s/^\(  port:\).*/\1 $port/" -e "s/^\
 grep -q "port: $port" "$work/server.yaml" && grep -q "host: 127.0.0.1" "$work/server.yaml" || die "could not adapt deploy/config/server.yaml"
 chmod 0644 "$work/server.yaml"
 
+# The committed configurations, exactly as compose and Kubernetes mount them, pass the server's
+# own validation (`--check`: every key, ranges, the token file).
+printf '%s\n' "$token" >"$work/k8s-token"; chmod 0444 "$work/k8s-token"
+python3 -c 'import sys, yaml; print(yaml.safe_load(sys.stdin)["data"]["server.yaml"], end="")' \
+  <deploy/k8s/configmap.yaml >"$work/k8s-server.yaml"
+chmod 0644 "$work/k8s-server.yaml"
+if podman run --rm "${run_opts[@]}" --network none -v "$repo/deploy/config/server.yaml:/etc/skygvins/server.yaml:ro" \
+     -v "$repo/proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro" -v "$work/token:/run/secrets/skygvins_token:ro" \
+     "$image" skygvins-server --config /etc/skygvins/server.yaml --check >"$work/check.log" 2>&1; then
+  ok "deploy/config/server.yaml passes skygvins-server --check"
+else cat "$work/check.log"; fail "deploy/config/server.yaml rejected by skygvins-server --check"; fi
+if podman run --rm "${run_opts[@]}" --network none -v "$work/k8s-server.yaml:/etc/skygvins/server.yaml:ro" \
+     -v "$work/k8s-token:/run/secrets/skygvins/token:ro" \
+     "$image" skygvins-server --config /etc/skygvins/server.yaml --check >"$work/check.log" 2>&1; then
+  ok "k8s ConfigMap server.yaml passes skygvins-server --check"
+else cat "$work/check.log"; fail "k8s ConfigMap server.yaml rejected by skygvins-server --check"; fi
+
 t_sim=$(date +%s)
 if podman run --rm "${run_opts[@]}" --network none -v "$work/data:/data" "$image" \
      skygvins sim --scenario street02 --seed 7 --duration 40 --out /data/street02 --quiet >"$work/sim.log" 2>&1; then

@@ -5,6 +5,7 @@
 //  - the robot view draws the trajectory, the sky plot, the sky image, health and time series;
 //  - the sky plot shows, for the same epoch, exactly the NLOS (and LOS/out-of-view/unknown, used)
 //    satellites that the API's /v1/robots/{id}/satellites reports;
+//  - a wrong token gets the login form with the server's 401, and no data;
 //  - no console error, no uncaught exception, and no request to anything but the server's loopback
 //    origin (every request URL is intercepted and checked; Chromium's resolver also maps every
 //    other host to nothing, so nothing can leave even if a check were wrong).
@@ -172,6 +173,18 @@ try {
     `all ${requests.length} requests went to ${origin}`);
   check(offending.length === 0, `no request left localhost${offending.length ? ': ' + offending.slice(0, 5).join(' ') : ''}`);
   check(consoleErrors.length === 0, `no console errors${consoleErrors.length ? ': ' + consoleErrors.slice(0, 5).join(' | ') : ''}`);
+  // ---- a wrong token: the login form with the server's refusal, no data shown (its expected 401
+  // is the only console error of this phase, so the checks above are done first)
+  await context.clearCookies();
+  const before = consoleErrors.length;
+  await page.goto(`${args.url}/#token=wrong-token-0123456789`);
+  await until('the login form', () => page.$eval('#login', (e) => !e.hidden));
+  const loginText = await page.$eval('#login-error', (e) => e.textContent);
+  check(/401/.test(loginText) && await page.$eval('#fleet-view', (e) => e.hidden),
+    `wrong token: login form says "${loginText}", no fleet shown`);
+  await page.screenshot({ path: path.join(args.out, 'login.png') });
+  const extra = consoleErrors.splice(before);
+  check(extra.every((m) => /401/.test(m)), `wrong token: only the 401 in the console (${extra.length})`);
   fs.writeFileSync(path.join(args.out, 'summary.json'), JSON.stringify({ failures, consoleErrors, offending, requests: requests.length, compared }, null, 2));
   exitCode = failures.length ? 1 : 0;
 } catch (e) {

@@ -388,7 +388,14 @@ $('login-form').addEventListener('submit', async (e) => {
   if (await loginWith(token)) connect();
 });
 $('logout').addEventListener('click', async () => { await api.logout(); showLogin(''); });
-window.addEventListener('hashchange', () => { if ($('login').hidden) applyRoute(); });
+window.addEventListener('hashchange', async () => {
+  const token = api.takeTokenFromFragment();  // a link with #token=... opened in this tab
+  if (token) {
+    if (await loginWith(token)) connect();
+    return;
+  }
+  if ($('login').hidden) applyRoute();
+});
 setInterval(() => {  // ages keep counting between events
   if (route.view === 'fleet' && $('login').hidden) renderFleet();
   if (view) { const r = robots.get(view.id); $('r-age').textContent = fmtAge(r ? poseAgeS(r) : null); }
