@@ -17,15 +17,22 @@ ARG SRC_DIR=/src
 ARG TARGETS="skygvins-server skygvins skygvins-cli"
 ENV DEBIAN_FRONTEND=noninteractive
 RUN dpkg-query -W -f '${Package}\n' | sort -u > /base-packages.txt
+# Build dependencies in two layers: the heavy, stable core first (a cached layer that survives
+# changes to the project's package lists), then whatever else scripts/deps/*.txt lists, less what
+# only tests, benchmarks and the browser test use (usually nothing left to install).
+RUN apt-get update \
+ && apt-get install -y --no-install-recommends build-essential cmake ninja-build pkg-config ccache \
+      libeigen3-dev libceres-dev libopencv-dev libfastrtps-dev fastddsgen default-jre-headless \
+      nlohmann-json3-dev libcpp-httplib-dev libyaml-cpp-dev python3 \
+ && rm -rf /var/lib/apt/lists/*
 COPY scripts/deps/ /tmp/deps/
-# Build dependencies: the project's Debian package lists, less what only tests, benchmarks and the
-# browser test use.
 RUN grep -hv '^\s*#' /tmp/deps/*.txt | sed 's/#.*//; s/\s//g' | grep -v '^$' | sort -u \
       | grep -vxE 'clang|libclang-rt-.*|rtklib|chromium|nodejs|npm|git|libgtest-dev|libgmock-dev|libbenchmark-dev|wrk|nginx.*|podman|runc|debootstrap|docker-compose|imagemagick' \
-      > /tmp/build-packages.txt \
- && apt-get update \
- && xargs -a /tmp/build-packages.txt apt-get install -y --no-install-recommends ccache \
- && rm -rf /var/lib/apt/lists/*
+      | while read -r p; do dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || echo "$p"; done \
+      > /tmp/missing-packages.txt \
+ && if [ -s /tmp/missing-packages.txt ]; then \
+      apt-get update && xargs -a /tmp/missing-packages.txt apt-get install -y --no-install-recommends \
+      && rm -rf /var/lib/apt/lists/*; fi
 WORKDIR ${SRC_DIR}
 COPY . .
 RUN export CCACHE_DIR=/ccache CCACHE_BASEDIR=${SRC_DIR} \

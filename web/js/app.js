@@ -337,6 +337,11 @@ function applyRoute() {
 
 function showLogin(msg) {
   if (stream) { stream.stop(); stream = null; }
+  closeRobotView();
+  robots.clear();
+  const st = $('stream-status');
+  if (st.dataset.state !== 'unauthorized') { st.dataset.state = 'idle'; st.textContent = 'stream: idle'; }
+  setLevel($('server-health'), null);
   $('login').hidden = false;
   $('fleet-view').hidden = true;
   $('robot-view').hidden = true;
