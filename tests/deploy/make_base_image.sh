@@ -39,6 +39,7 @@ path-exclude /usr/share/info/*
 CFG
 find "$root/usr/share/doc" -mindepth 2 ! -name copyright ! -type d -delete
 rm -rf "$root"/usr/share/man/* "$root"/usr/share/info/*
+mkdir -p "$root/usr/share/man/man1"   # openjdk's postinst (fastddsgen) links a man page there
 find "$root/usr/share/locale" -mindepth 1 -maxdepth 1 ! -name locale.alias -exec rm -rf {} +
 rm -rf "$root"/var/cache/apt/archives/*.deb "$root"/var/cache/apt/*.bin "$root"/var/lib/apt/lists/*
 tar -C "$root" -c . | podman import --change 'CMD ["/bin/bash"]' - "$image" >/dev/null
