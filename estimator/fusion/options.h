@@ -1,0 +1,84 @@
+#pragma once
+// Options of the Sky-GVINS estimator (one plain struct with defaults and a validator, as
+// ceres::Solver::Options::IsValid). Parsing from files lives outside the core.
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "estimator/camera/camera_params.h"
+#include "estimator/common/time.h"
+
+namespace skygvins::fusion {
+
+// vio: camera + IMU only. gvins: + GNSS with the elevation mask only (GVINS). skygvins: + the sky
+// mask (satellites back-projected into the segmented sky image; NLOS dropped).
+enum class EstimatorMode : uint8_t { kVio = 0, kGvins, kSkyGvins };
+const char* EstimatorModeName(EstimatorMode m);  // "vio", "gvins", "skygvins"
+
+struct GnssOptions {
+  double elevation_mask_deg = 15.0;        // used in gvins mode and as the UNKNOWN fallback
+  double los_elevation_mask_deg = 5.0;     // satellites the sky mask calls LOS still need this
+  double default_code_std_m = 1.0;         // when the receiver reports no code std (RINEX)
+  double default_doppler_std_hz = 0.2;     // when the receiver reports no Doppler std
+  double max_code_std_m = 2.0;             // GVINS pre-gating (ALGORITHMS.md)
+  double max_doppler_std_hz = 2.0;         // GVINS pre-gating
+  int min_lock_epochs = 5;                 // consecutive epochs tracked (GVINS uses 20 at 10 Hz)
+  double max_ephemeris_age_s = 7200.0;     // |t - toe| for GPS/Galileo/BeiDou (RTKLIB 7200 s GPS)
+  double max_glonass_ephemeris_age_s = 1800.0;  // RTKLIB
+  bool use_gps = true, use_glonass = true, use_galileo = true, use_beidou = true;
+  int min_satellites = 5;                  // below: GNSS factors skipped (GEOMETRY)
+  double max_gdop = 30.0;                  // RTKLIB pntpos
+  double chi2_alpha = 0.001;               // fault detection significance (RTKLIB)
+  bool fault_exclusion = true;             // chi-square + leave-one-out after the sky mask
+  double stale_after_s = 3.0;              // GNSS considered absent after this gap (sensor time)
+  double huber_pr_m = 5.0;                 // robust loss scale on pseudorange residuals (whitened units x sigma)
+};
+
+struct SkyOptions {
+  std::string method = "otsu";             // segmentation method name the sky module knows
+  double max_image_offset_s = 0.25;        // nearest sky image must be within this of the epoch
+  camera::CameraParams camera = camera::ReferenceSkyFisheye();  // sky camera intrinsics
+  // Rotation of the sky camera in the body (IMU) frame; default: optical axis up (camera z = body z).
+  Eigen::Quaterniond q_b_sky = Eigen::Quaterniond::Identity();
+};
+
+struct ImuOptions {
+  double rate_hz = 200.0;
+  double gyro_noise = 1.7e-4;     // rad/s/sqrt(Hz)
+  double accel_noise = 2.0e-3;    // m/s^2/sqrt(Hz)
+  double gyro_walk = 1.9e-5;      // rad/s^2/sqrt(Hz)
+  double accel_walk = 3.0e-3;     // m/s^3/sqrt(Hz)
+  double gravity_m_s2 = 9.81;
+  double max_gap_s = 0.1;         // never integrate across a larger gap
+};
+
+struct CameraOptions {
+  camera::CameraParams camera;    // forward camera intrinsics; width 0 = not configured
+  Eigen::Quaterniond q_b_c = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d p_b_c = Eigen::Vector3d::Zero();
+};
+
+struct EstimatorOptions {
+  EstimatorMode mode = EstimatorMode::kSkyGvins;
+  TimeNs reorder_window_ns = 100'000'000;     // inputs within 100 ms of the newest are re-sorted
+  int max_buffered_inputs = 4096;              // reorder buffer bound (drop oldest when full)
+  TimeNs max_clock_jump_ns = 10 * kNsPerSec;   // larger jumps of a sensor clock reset the estimator
+  int window_size = 10;                        // keyframes in the sliding window
+  ImuOptions imu;
+  CameraOptions forward;
+  SkyOptions sky;
+  GnssOptions gnss;
+  // Antenna position in the body frame (lever arm), metres.
+  Eigen::Vector3d p_b_antenna = Eigen::Vector3d::Zero();
+
+  // True if usable; otherwise *why names the first bad field ("gnss.elevation_mask_deg = 95: ...").
+  bool Validate(std::string* why) const;
+};
+
+// Parses "vio", "gvins", "skygvins" and the command's "skygvins-<method>" (sets sky.method).
+bool ParseMode(std::string_view text, EstimatorOptions* options, std::string* why);
+
+}  // namespace skygvins::fusion

@@ -1,0 +1,61 @@
+#pragma once
+// Sky gate: keeps the most recent sky images (copied, bounded), picks the one nearest to a GNSS
+// epoch within options.sky.max_image_offset_s, segments it with the configured method and
+// classifies satellite lines of sight by back-projection into the fisheye image.
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "estimator/fusion/gnss_frontend.h"
+#include "estimator/fusion/options.h"
+#include "estimator/fusion/types.h"
+
+namespace skygvins::fusion {
+
+struct OwnedImage {
+  TimeNs t_ns = 0;
+  int width = 0;
+  int height = 0;
+  int channels = 1;          // 1 grey, 3 BGR (RGB input is converted on copy)
+  std::vector<uint8_t> data; // tightly packed
+};
+
+// Copies a view into a packed image (RGB -> BGR). Returns false for an unusable view.
+bool CopyImage(const ImageView& view, OwnedImage* out);
+
+class SkyGate {
+ public:
+  explicit SkyGate(const EstimatorOptions& options);
+  ~SkyGate();
+
+  void AddImage(OwnedImage image);
+  void Reset();
+
+  // Verdict source for the epoch at t_ns, given the sky camera orientation in ENU (nullopt:
+  // attitude/yaw not known yet -> no verdicts, with the reason in status).
+  SkyQuery Query(TimeNs t_ns, const std::optional<Eigen::Quaterniond>& q_enu_sky);
+
+  struct Mask {
+    TimeNs t_ns = 0;
+    int width = 0, height = 0;
+    std::vector<uint8_t> data;
+    bool valid = false;
+    std::string reason;
+  };
+  const Mask& last_mask() const { return mask_; }
+  TimeNs last_image_t_ns() const { return images_.empty() ? 0 : images_.back().t_ns; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::deque<OwnedImage> images_;
+  Mask mask_;
+  EstimatorOptions opt_;
+};
+
+}  // namespace skygvins::fusion
