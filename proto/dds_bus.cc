@@ -143,6 +143,9 @@ std::unique_ptr<Bus> Bus::Create(const BusOptions& o, std::string* error) {
   if (o.transport != TransportKind::kShm) {
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     for (const auto& a : o.interfaces) udp->interfaceWhiteList.push_back(a);
+    // Room for a few fragmented images in flight (the kernel caps this at net.core.[rw]mem_max).
+    udp->sendBufferSize = 4 * 1024 * 1024;
+    udp->receiveBufferSize = 4 * 1024 * 1024;
     pq.transport().user_transports.push_back(udp);
     // Unicast discovery peers on the listed interfaces (participant ids 0..maxInitialPeersRange).
     for (const auto& a : o.interfaces) {

@@ -289,6 +289,9 @@ class FusionPort final : public EstimatorPort {
 std::unique_ptr<EstimatorPort> MakeEstimatorPort(const ServerConfig& config, std::string* error) {
   fusion::EstimatorOptions opt;
   if (!config.estimator.rig_file.empty() && !ApplyRigFile(config.estimator.rig_file, &opt, error)) return nullptr;
+  // The worker already delivers in timestamp order through its own reorder buffer
+  // (ingest.reorder_window_s); a second window inside the estimator would only add latency.
+  opt.reorder_window_ns = 0;
   if (!fusion::ParseMode(config.estimator.mode, &opt, error)) {
     *error = "estimator.mode: " + *error;
     return nullptr;

@@ -6,9 +6,12 @@
     server from the header sequence numbers.
   * Broadcast ephemerides: RELIABLE + TRANSIENT_LOCAL, so a server that starts after the robot
     still receives the last set of every satellite (KEEP_LAST depth covers a full constellation set).
-  * Images are larger than one UDP datagram: their writers use ASYNCHRONOUS publish mode (Fast DDS
-    requires it for fragmented best-effort data over UDP) and dynamic-reusable history memory so the
-    3.9 MB bound is not preallocated per history slot.
+  * Images (forward camera 20 Hz, sky camera 5 Hz, up to 1280x1024x3) are larger than one UDP
+    datagram and travel in ~20 fragments: under best effort one lost fragment loses the whole image,
+    so these two low-rate streams are RELIABLE with a short KEEP_LAST history (2: a slow reader gets
+    the newest images, never an unbounded backlog). Their writers use ASYNCHRONOUS publish mode (Fast
+    DDS requires it for fragmented data) and dynamic-reusable history memory so the 3.9 MB bound is
+    not preallocated per history slot.
   Data sharing is disabled: samples travel through the configured transport (shared memory and/or
   loopback UDP), which the server restricts to this host by default (see server config `dds`).
   The participant profile below is the default loopback/SHM participant for publishers that load
@@ -26,6 +29,8 @@
       <transport_descriptor>
         <transport_id>skygvins_udp_loopback</transport_id>
         <type>UDPv4</type>
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -67,10 +72,10 @@
     <!-- Forward camera images (20 Hz) and sky images (5 Hz, 1280x1024) -->
     <data_writer profile_name="skygvins_image_writer">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos>
       </topic>
       <qos>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>50000000</nanosec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -79,10 +84,10 @@
     </data_writer>
     <data_reader profile_name="skygvins_image_reader">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
       </topic>
       <qos>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <cmath>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <map>
 #include <string>
@@ -170,6 +171,41 @@ skygvins_dds::GnssObsEpoch ToDds(const gnss::ObsEpoch& e, const gnss::EphemerisS
   return m;
 }
 
+// Decodes the next sky images in the background (bounded: kAhead images in memory).
+class SkyPrefetch {
+ public:
+  explicit SkyPrefetch(const std::vector<dataset::StampedFile>& files) : files_(files) {}
+  ~SkyPrefetch() {
+    if (next_.valid()) next_.wait();
+  }
+  bool Take(size_t index, cv::Mat* img, std::string* error) {
+    if (next_.valid() && next_index_ == index) {
+      auto r = next_.get();
+      *img = r.first;
+      *error = r.second;
+    } else {
+      if (!dataset::ReadPng(files_[index].path, true, img, error)) return false;
+    }
+    if (img->empty()) return false;
+    if (index + 1 < files_.size()) {
+      next_index_ = index + 1;
+      const std::string path = files_[index + 1].path;
+      next_ = std::async(std::launch::async, [path] {
+        cv::Mat m;
+        std::string e;
+        dataset::ReadPng(path, true, &m, &e);
+        return std::make_pair(m, e);
+      });
+    }
+    return true;
+  }
+
+ private:
+  const std::vector<dataset::StampedFile>& files_;
+  size_t next_index_ = 0;
+  std::future<std::pair<cv::Mat, std::string>> next_;
+};
+
 int RunReplay(int argc, char** argv) {
   std::string dir, robot;
   double rate = 1.0, wait_s = 10.0, duration_s = -1;
@@ -283,6 +319,7 @@ int RunReplay(int argc, char** argv) {
     w_glo->write(&m);
   }
 
+  SkyPrefetch sky_cache(ds.sky_images);
   const dataset::CameraIntrinsics& fwd = ds.info.forward.intrinsics;
   std::map<int64_t, uint32_t> track_len;
   uint32_t seq_imu = 0, seq_feat = 0, seq_sky = 0, seq_obs = 0;
@@ -333,8 +370,9 @@ int RunReplay(int argc, char** argv) {
           break;
         }
         case Kind::kSky: {
+          // Decoded ahead of time on another thread so PNG decoding never delays the timeline.
           cv::Mat img;
-          if (!dataset::ReadPng(ds.sky_images[ev.index].path, true, &img, &error)) {
+          if (!sky_cache.Take(ev.index, &img, &error)) {
             std::cerr << "replay: " << error << "\n";
             return 1;
           }
