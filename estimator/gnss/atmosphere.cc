@@ -46,12 +46,57 @@ void SaastamoinenZenith(const Lla& rcv, double rel_humidity, double* zhd_m, doub
   *zwd_m = 0.002277 * (1255.0 / temp_k + 0.05) * e_hpa;
 }
 
-double SaastamoinenDelay(const Lla& rcv, double el_rad, double rel_humidity) {
+namespace {
+// Marini (1972) continued fraction normalised to 1 at zenith.
+double Marini(double se, double a, double b, double c) {
+  return (1.0 + a / (1.0 + b / (1.0 + c))) / (se + a / (se + b / (se + c)));
+}
+double Interp(const double* v, double lat_deg) {
+  // Tables at 15, 30, 45, 60, 75 degrees |latitude|, constant outside.
+  if (lat_deg <= 15.0) return v[0];
+  if (lat_deg >= 75.0) return v[4];
+  const int i = static_cast<int>((lat_deg - 15.0) / 15.0);
+  const double f = (lat_deg - 15.0 - 15.0 * i) / 15.0;
+  return v[i] + (v[i + 1] - v[i]) * f;
+}
+}  // namespace
+
+void NiellMapping(const Lla& rcv, double el_rad, double doy, double* m_hydro, double* m_wet) {
+  // Niell, A. E. (1996), Global mapping functions for the atmosphere delay at radio wavelengths,
+  // JGR 101(B2), Table 3 (coefficients) and eq. 4-6 (seasonal term with DOY 28 phase, height correction).
+  static constexpr double kHa[5] = {1.2769934e-3, 1.2683230e-3, 1.2465397e-3, 1.2196049e-3, 1.2045996e-3};
+  static constexpr double kHb[5] = {2.9153695e-3, 2.9152299e-3, 2.9288445e-3, 2.9022565e-3, 2.9024912e-3};
+  static constexpr double kHc[5] = {62.610505e-3, 62.837393e-3, 63.721774e-3, 63.824265e-3, 64.258455e-3};
+  static constexpr double kHaAmp[5] = {0.0, 1.2709626e-5, 2.6523662e-5, 3.4000452e-5, 4.1202191e-5};
+  static constexpr double kHbAmp[5] = {0.0, 2.1414979e-5, 3.0160779e-5, 7.2562722e-5, 11.723375e-5};
+  static constexpr double kHcAmp[5] = {0.0, 9.0128400e-5, 4.3497037e-5, 84.795348e-5, 170.37206e-5};
+  static constexpr double kWa[5] = {5.8021897e-4, 5.6794847e-4, 5.8118019e-4, 5.9727542e-4, 6.1641693e-4};
+  static constexpr double kWb[5] = {1.4275268e-3, 1.5138625e-3, 1.4572752e-3, 1.5007428e-3, 1.7599082e-3};
+  static constexpr double kWc[5] = {4.3472961e-2, 4.6729510e-2, 4.3908931e-2, 4.4626982e-2, 5.4736038e-2};
+  constexpr double kAht = 2.53e-5, kBht = 5.49e-3, kCht = 1.14e-3;
+  const double lat_deg = std::abs(rcv.lat_rad) * kRadToDeg;
+  const double phase = rcv.lat_rad < 0.0 ? 365.25 / 2.0 : 0.0;  // southern hemisphere: half a year later
+  const double cs = std::cos(2.0 * kPi * (doy - 28.0 + phase) / 365.25);
+  const double a = Interp(kHa, lat_deg) - Interp(kHaAmp, lat_deg) * cs;
+  const double b = Interp(kHb, lat_deg) - Interp(kHbAmp, lat_deg) * cs;
+  const double c = Interp(kHc, lat_deg) - Interp(kHcAmp, lat_deg) * cs;
+  const double se = std::sin(el_rad);
+  const double h_km = rcv.height_m / 1e3;
+  *m_hydro = Marini(se, a, b, c) + (1.0 / se - Marini(se, kAht, kBht, kCht)) * h_km;
+  *m_wet = Marini(se, Interp(kWa, lat_deg), Interp(kWb, lat_deg), Interp(kWc, lat_deg));
+}
+
+double SaastamoinenDelay(const Lla& rcv, double el_rad, const GnssTime& t, TropoMapping mapping, double rel_humidity) {
   if (rcv.height_m < -100.0 || rcv.height_m > 1e4 || el_rad <= 0.0) return 0.0;
   double zhd = 0.0, zwd = 0.0;
   SaastamoinenZenith(rcv, rel_humidity, &zhd, &zwd);
-  const double z = kPi / 2.0 - el_rad;
-  return (zhd + zwd) / std::cos(z);
+  if (mapping == TropoMapping::kCosZenith) return (zhd + zwd) / std::cos(kPi / 2.0 - el_rad);
+  const Calendar cal = t.ToCalendar(TimeSystem::kUtc);
+  const double doy = static_cast<double>(DaysFromCivil(cal.year, cal.month, cal.day) - DaysFromCivil(cal.year, 1, 1)) +
+                     1.0 + (cal.hour + cal.minute / 60.0) / 24.0;
+  double mh = 0.0, mw = 0.0;
+  NiellMapping(rcv, el_rad, doy, &mh, &mw);
+  return zhd * mh + zwd * mw;
 }
 
 }  // namespace skygvins::gnss

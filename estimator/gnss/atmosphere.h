@@ -3,7 +3,9 @@
 //  - Klobuchar broadcast ionosphere (IS-GPS-200 20.3.3.5.2.5), delay on GPS L1, scaled to other
 //    frequencies by (f_L1/f)^2. Used with the BeiDou coefficients too when only those exist.
 //  - Saastamoinen troposphere (Saastamoinen 1972) with a standard atmosphere (pressure 1013.25 hPa,
-//    15 C at sea level, lapse 6.5 K/km, relative humidity 70%), mapped by 1/cos(zenith).
+//    15 C at sea level, lapse 6.5 K/km, relative humidity 70%). Zenith delays are mapped to the slant
+//    either by the Niell (1996) hydrostatic and wet mapping functions (default) or by 1/cos(zenith)
+//    (what RTKLIB's tropmodel does; kept for comparisons).
 #include "estimator/common/geodesy.h"
 #include "estimator/gnss/ephemeris.h"
 #include "estimator/gnss/gnss_time.h"
@@ -16,8 +18,14 @@ KlobucharParams DefaultKlobuchar();
 // Ionospheric delay (m) on GPS L1 at receiver `rcv` toward az/el, GPST time t.
 double KlobucharDelayL1(const KlobucharParams& p, const GnssTime& t, const Lla& rcv, const AzEl& ae);
 
-// Tropospheric slant delay (m) at receiver `rcv` for elevation el; 0 outside -100 m..10 km or el <= 0.
-double SaastamoinenDelay(const Lla& rcv, double el_rad, double rel_humidity = 0.7);
+enum class TropoMapping : uint8_t { kNiell, kCosZenith };
+
+// Tropospheric slant delay (m) at receiver `rcv` for elevation el at time t (Niell is seasonal);
+// 0 outside -100 m..10 km or el <= 0.
+double SaastamoinenDelay(const Lla& rcv, double el_rad, const GnssTime& t, TropoMapping mapping = TropoMapping::kNiell,
+                         double rel_humidity = 0.7);
+// Niell mapping functions (hydrostatic, wet) at day-of-year doy (1-based, fractional ok).
+void NiellMapping(const Lla& rcv, double el_rad, double doy, double* m_hydro, double* m_wet);
 // Zenith hydrostatic and wet parts (m), exposed for tests.
 void SaastamoinenZenith(const Lla& rcv, double rel_humidity, double* zhd_m, double* zwd_m);
 

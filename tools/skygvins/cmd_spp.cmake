@@ -1,0 +1,1 @@
+list(APPEND SKYGVINS_CMD_DEPS skygvins::gnss)
