@@ -86,7 +86,14 @@ void NiellMapping(const Lla& rcv, double el_rad, double doy, double* m_hydro, do
   *m_wet = Marini(se, Interp(kWa, lat_deg), Interp(kWb, lat_deg), Interp(kWc, lat_deg));
 }
 
-double SaastamoinenDelay(const Lla& rcv, double el_rad, const GnssTime& t, TropoMapping mapping, double rel_humidity) {
+double SaastamoinenDelay(const Lla& rcv, double el_rad, double rel_humidity) {
+  if (rcv.height_m < -100.0 || rcv.height_m > 1e4 || el_rad <= 0.0) return 0.0;
+  double zhd = 0.0, zwd = 0.0;
+  SaastamoinenZenith(rcv, rel_humidity, &zhd, &zwd);
+  return (zhd + zwd) / std::cos(kPi / 2.0 - el_rad);
+}
+
+double TroposphereDelay(const Lla& rcv, double el_rad, const GnssTime& t, TropoMapping mapping, double rel_humidity) {
   if (rcv.height_m < -100.0 || rcv.height_m > 1e4 || el_rad <= 0.0) return 0.0;
   double zhd = 0.0, zwd = 0.0;
   SaastamoinenZenith(rcv, rel_humidity, &zhd, &zwd);

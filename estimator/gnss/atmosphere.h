@@ -6,6 +6,8 @@
 //    15 C at sea level, lapse 6.5 K/km, relative humidity 70%). Zenith delays are mapped to the slant
 //    either by the Niell (1996) hydrostatic and wet mapping functions (default) or by 1/cos(zenith)
 //    (what RTKLIB's tropmodel does; kept for comparisons).
+#include <cstdint>
+
 #include "estimator/common/geodesy.h"
 #include "estimator/gnss/ephemeris.h"
 #include "estimator/gnss/gnss_time.h"
@@ -20,10 +22,12 @@ double KlobucharDelayL1(const KlobucharParams& p, const GnssTime& t, const Lla& 
 
 enum class TropoMapping : uint8_t { kNiell, kCosZenith };
 
-// Tropospheric slant delay (m) at receiver `rcv` for elevation el at time t (Niell is seasonal);
+// Saastamoinen slant delay (m) mapped by 1/cos(zenith) (RTKLIB tropmodel equivalent);
 // 0 outside -100 m..10 km or el <= 0.
-double SaastamoinenDelay(const Lla& rcv, double el_rad, const GnssTime& t, TropoMapping mapping = TropoMapping::kNiell,
-                         double rel_humidity = 0.7);
+double SaastamoinenDelay(const Lla& rcv, double el_rad, double rel_humidity = 0.7);
+// Saastamoinen zenith delays with a chosen mapping (Niell is seasonal, hence the time). SPP default.
+double TroposphereDelay(const Lla& rcv, double el_rad, const GnssTime& t, TropoMapping mapping = TropoMapping::kNiell,
+                        double rel_humidity = 0.7);
 // Niell mapping functions (hydrostatic, wet) at day-of-year doy (1-based, fractional ok).
 void NiellMapping(const Lla& rcv, double el_rad, double doy, double* m_hydro, double* m_wet);
 // Zenith hydrostatic and wet parts (m), exposed for tests.

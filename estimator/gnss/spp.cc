@@ -62,26 +62,31 @@ int SppSolution::CountReason(SatReason r) const {
   return n;
 }
 
-double ChiSquareQuantile(int dof, double alpha) {
-  if (dof <= 0) return kNaN;
-  if (dof == 2) return -2.0 * std::log(alpha);
-  // Upper-tail standard normal quantile by bisection on erfc (monotone, 1e-12 resolution).
-  auto zq = [](double a) {
-    double lo = 0.0, hi = 40.0;
-    for (int i = 0; i < 80; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      if (0.5 * std::erfc(mid / std::sqrt(2.0)) > a) lo = mid;
-      else hi = mid;
-    }
-    return 0.5 * (lo + hi);
-  };
-  if (dof == 1) {
-    const double z = zq(alpha / 2.0);
-    return z * z;
+namespace {
+// Regularised lower incomplete gamma P(a, x) by its power series (Abramowitz & Stegun 6.5.29);
+// converges for every x, in at most a few hundred terms for the arguments used here.
+double LowerGammaP(double a, double x) {
+  if (x <= 0.0) return 0.0;
+  double term = 1.0 / a, sum = term;
+  for (int n = 1; n < 2000; ++n) {
+    term *= x / (a + n);
+    sum += term;
+    if (term < sum * 1e-15) break;
   }
-  const double z = zq(alpha);
-  const double k = dof, h = 2.0 / (9.0 * k);  // Wilson & Hilferty (1931)
-  return k * std::pow(1.0 - h + z * std::sqrt(h), 3.0);
+  return std::exp(-x + a * std::log(x) - std::lgamma(a)) * sum;
+}
+}  // namespace
+
+double ChiSquareQuantile(int dof, double alpha) {
+  if (dof <= 0 || !(alpha > 0.0 && alpha < 1.0)) return kNaN;
+  // Solve 1 - P(dof/2, x/2) = alpha by bisection (the CDF is monotone).
+  double lo = 0.0, hi = 10.0 * dof + 100.0;
+  for (int i = 0; i < 100 && hi - lo > 1e-9 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (1.0 - LowerGammaP(0.5 * dof, 0.5 * mid) > alpha) lo = mid;
+    else hi = mid;
+  }
+  return 0.5 * (lo + hi);
 }
 
 namespace {
@@ -205,7 +210,6 @@ Estimate Solve(const std::vector<Cand>& cands, const SppOptions& o, const Klobuc
       Work& w = e.w[i];
       w.used = false;
       w.low_el = false;
-      if (!c.active) continue;
       const Eigen::Vector3d d = c.st.p_ecef - e.p;
       const double rg = d.norm();
       const Eigen::Vector3d u = d / rg;
@@ -217,7 +221,7 @@ Estimate Solve(const std::vector<Cand>& cands, const SppOptions& o, const Klobuc
         w.el = std::asin(std::clamp(enu.z(), -1.0, 1.0));
         w.az = std::atan2(enu.x(), enu.y());
         if (w.az < 0) w.az += 2.0 * kPi;
-        if (w.el < mask) {
+        if (c.active && w.el < mask) {
           w.low_el = true;
           continue;
         }
@@ -225,14 +229,16 @@ Estimate Solve(const std::vector<Cand>& cands, const SppOptions& o, const Klobuc
           const double f1 = 1575.42e6;
           w.iono = KlobucharDelayL1(klob, t, lla, AzEl{w.az, w.el}) * (f1 / c.freq_hz) * (f1 / c.freq_hz);
         }
-        if (o.tropo) w.tropo = SaastamoinenDelay(lla, w.el, t, o.tropo_mapping);
+        if (o.tropo) w.tropo = TroposphereDelay(lla, w.el, t, o.tropo_mapping);
       } else {
         w.el = kPi / 2;
         w.az = 0.0;
       }
+      // Excluded satellites keep their model terms and residual (against the current estimate) for reporting.
+      w.res = c.pr - (r + e.clk[c.sys] - kSpeedOfLight * c.dts_s + w.iono + w.tropo);
+      if (!c.active) continue;
       if (col[c.sys] < 0) col[c.sys] = ncol++;
       w.var = Variance(o, c, w);
-      w.res = c.pr - (r + e.clk[c.sys] - kSpeedOfLight * c.dts_s + w.iono + w.tropo);
       w.used = true;
       H.row(nrow).setZero();
       H(nrow, 0) = -u.x();
@@ -484,10 +490,7 @@ SppSolution SolveSpp(const ObsEpoch& epoch, const EphemerisStore& nav, const Spp
     ss.iono_m = w.iono;
     ss.tropo_m = w.tropo;
     if (ss.reason == SatReason::kFdeExcluded) {
-      // Residual of the excluded satellite against the final solution (shows the fault size).
-      const Eigen::Vector3d d = cands[i].st.p_ecef - best.p;
-      const double r = d.norm() + kOmegaEarth * (cands[i].st.p_ecef.x() * best.p.y() - cands[i].st.p_ecef.y() * best.p.x()) / kSpeedOfLight;
-      ss.residual_m = cands[i].pr - (r + best.clk[cands[i].sys] - kSpeedOfLight * cands[i].dts_s + w.iono + w.tropo);
+      ss.residual_m = w.res;  // shows the size of the fault
       continue;
     }
     if (w.used) {

@@ -111,7 +111,7 @@ struct SppSolution {
 SppSolution SolveSpp(const ObsEpoch& epoch, const EphemerisStore& nav, const SppOptions& options,
                      const Eigen::Vector3d* p_init = nullptr);
 
-// Chi-square quantile at 1 - alpha for dof degrees of freedom (exact for dof 1, 2; Wilson-Hilferty above).
+// Chi-square quantile at 1 - alpha for dof degrees of freedom (incomplete-gamma series + bisection).
 double ChiSquareQuantile(int dof, double alpha);
 
 // URA (m) of a URA index and the index of an accuracy in m (IS-GPS-200 20.3.3.3.1.3 nominal values).

@@ -22,6 +22,28 @@ TEST(Saastamoinen, ZenithDelayNearTwoPointFourMetresAtSeaLevel) {
   EXPECT_EQ(SaastamoinenDelay(sea, -0.1), 0.0);
 }
 
+TEST(Niell, MappingFunctionsAgreeWithCosecantHighAndStayBelowItLow) {
+  const Lla rcv{55.49 * kDegToRad, 8.46 * kDegToRad, 60.0};
+  double mh = 0, mw = 0;
+  NiellMapping(rcv, kPi / 2, 177.0, &mh, &mw);
+  EXPECT_NEAR(mh, 1.0, 1e-4);  // normalised at zenith (height term ~ 0 for 60 m)
+  EXPECT_NEAR(mw, 1.0, 1e-9);
+  // At 30 deg the atmosphere is nearly flat: close to 1/sin(el) = 2.
+  NiellMapping(rcv, 30 * kDegToRad, 177.0, &mh, &mw);
+  EXPECT_NEAR(mh, 2.0, 0.01);
+  EXPECT_NEAR(mw, 2.0, 0.01);
+  // At 5 deg the curved atmosphere gives clearly less than 1/sin(5 deg) = 11.47 (published NMF ~ 10.2).
+  NiellMapping(rcv, 5 * kDegToRad, 177.0, &mh, &mw);
+  EXPECT_GT(mh, 9.5);
+  EXPECT_LT(mh, 10.8);
+  EXPECT_GT(mw, 9.5);
+  EXPECT_LT(mw, 11.2);
+  const GnssTime t = GnssTime::FromCalendar(TimeSystem::kGpst, {2020, 6, 25, 0, 30, 0.0});
+  EXPECT_NEAR(TroposphereDelay(rcv, kPi / 2, t), SaastamoinenDelay(rcv, kPi / 2), 1e-3);
+  EXPECT_NEAR(TroposphereDelay(rcv, 10 * kDegToRad, t, TropoMapping::kCosZenith), SaastamoinenDelay(rcv, 10 * kDegToRad), 1e-12);
+  EXPECT_LT(TroposphereDelay(rcv, 10 * kDegToRad, t), SaastamoinenDelay(rcv, 10 * kDegToRad));
+}
+
 TEST(Klobuchar, DayNightAndObliquity) {
   // ESBC header coefficients.
   KlobucharParams p;
