@@ -1,15 +1,14 @@
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # Tests of tools/dataset, tools/sim, tools/eval and the `skygvins sim|eval` commands.
 
 # CTest fixture SIM_DATA: short simulated datasets for every scenario (seed 1, 60 s, sky 1 Hz)
 # in ${CMAKE_BINARY_DIR}/testdata/<scenario>; tests that need them say FIXTURES SIM_DATA.
 # Layout: proto/dataset.md.
 set(SKYGVINS_TESTDATA_DIR ${CMAKE_BINARY_DIR}/testdata)
-# GNSS and sky rendering join once estimator/gnss and estimator/camera are on main.
-set(SKYGVINS_SIM_FIXTURE_FLAGS --no-gnss --no-sky)
 foreach(scenario street01 street02 street03 bridge01)
   add_test(NAME sim_data.${scenario}
     COMMAND $<TARGET_FILE:skygvins> sim --scenario ${scenario} --seed 1 --duration 60 --sky-rate 1
-            --out ${SKYGVINS_TESTDATA_DIR}/${scenario} --quiet ${SKYGVINS_SIM_FIXTURE_FLAGS})
+            --out ${SKYGVINS_TESTDATA_DIR}/${scenario} --quiet)
   set_tests_properties(sim_data.${scenario} PROPERTIES FIXTURES_SETUP SIM_DATA TIMEOUT 300 LABELS "fixture")
 endforeach()
 
@@ -18,7 +17,10 @@ skygvins_add_test(eval_test SOURCES eval_test.cc DEPS skygvins::eval LABELS unit
 skygvins_add_test(sim_test
   SOURCES world_test.cc imu_consistency_test.cc camera_projection_test.cc determinism_test.cc
   DEPS skygvins::sim LABELS unit TIMEOUT 600)
-skygvins_add_test(sim_fixture_test SOURCES fixture_test.cc DEPS skygvins::dataset LABELS unit FIXTURES SIM_DATA)
+skygvins_add_test(sim_gnss_test SOURCES gnss_sim_test.cc DEPS skygvins::sim LABELS unit FIXTURES SIM_DATA TIMEOUT 600)
+skygvins_add_test(sim_fixture_test SOURCES fixture_test.cc sky_render_test.cc DEPS skygvins::dataset skygvins::camera
+                  LABELS unit FIXTURES SIM_DATA)
+target_link_libraries(sim_fixture_test PRIVATE ${OpenCV_LIBS})
 add_test(NAME skygvins_eval_cli COMMAND ${CMAKE_COMMAND} -DSKYGVINS=$<TARGET_FILE:skygvins>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/eval_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/eval_cli_test.cmake)
 set_tests_properties(skygvins_eval_cli PROPERTIES LABELS unit TIMEOUT 60)

@@ -34,21 +34,24 @@ TEST(Determinism, SameSeedIdenticalDifferentSeedDiffers) {
     SimOptions o;
     o.scenario = "street02";
     o.seed = seeds[k];
-    o.duration_s = 15;
+    o.duration_s = 8;  // includes GNSS (RINEX obs + nav) and 9 sky images + masks
     o.sky_rate_hz = 1;
-    o.write_gnss = o.write_sky = false;  // joined once estimator/gnss and camera are on main
     o.out_dir = base + std::to_string(k);
     std::filesystem::remove_all(o.out_dir);
     std::string err;
     ASSERT_TRUE(RunSimulation(o, &err)) << err;
     sums[k] = Checksums(o.out_dir);
   }
-  ASSERT_GE(sums[0].size(), 6u);
+  ASSERT_EQ(sums[0].size(), 11u + 18u);  // 11 text files + 9 images + 9 masks
   EXPECT_EQ(sums[0], sums[1]);
   // Different seed: every random stream differs (IMU noise, tracks, ...).
   ASSERT_EQ(sums[0].count("imu.csv"), 1u);
   EXPECT_NE(sums[0].at("imu.csv"), sums[2].at("imu.csv"));
   EXPECT_NE(sums[0].at("cam0/tracks.csv"), sums[2].at("cam0/tracks.csv"));
+  EXPECT_NE(sums[0].at("gnss/obs.rnx"), sums[2].at("gnss/obs.rnx"));
+  EXPECT_NE(sums[0].at("gnss/nav.rnx"), sums[2].at("gnss/nav.rnx"));
+  ASSERT_EQ(sums[0].count("sky/1401415200000000000.png"), 1u);
+  EXPECT_NE(sums[0].at("sky/1401415200000000000.png"), sums[2].at("sky/1401415200000000000.png"));
   for (int k = 0; k < 3; ++k) std::filesystem::remove_all(base + std::to_string(k));
 }
 

@@ -10,6 +10,10 @@
 #include "tools/sim/trajectory.h"
 #include "tools/sim/world.h"
 
+namespace skygvins::gnss {
+class EphemerisStore;
+}
+
 namespace skygvins::sim {
 
 struct SensorContext {
@@ -17,7 +21,13 @@ struct SensorContext {
   const dataset::DatasetInfo& info;
   const World& world;
   const Trajectory& traj;
+  const gnss::EphemerisStore* nav = nullptr;  // as read back from gnss/nav.rnx
 };
+
+// Builds the broadcast ephemerides (nominal or --nav shifted; may move opt->t_start_ns to the
+// nav file's coverage), writes <out>/gnss/nav.rnx and reads it back into *store, so the simulator
+// uses exactly the numbers a receiver reads.
+bool PrepareGnssNav(SimOptions* opt, std::unique_ptr<gnss::EphemerisStore>* store, std::string* error);
 
 class SensorHook {
  public:

@@ -7,6 +7,7 @@
 #include <memory>
 #include <set>
 
+#include "estimator/gnss/ephemeris.h"
 #include "tools/dataset/dataset.h"
 #include "tools/sim/camera_sim.h"
 #include "tools/sim/imu_sim.h"
@@ -72,8 +73,9 @@ dataset::DatasetInfo MakeDatasetInfo(const SimOptions& opt) {
   return d;
 }
 
-bool RunSimulation(const SimOptions& opt, std::string* error) {
+bool RunSimulation(const SimOptions& options, std::string* error) {
   namespace fs = std::filesystem;
+  SimOptions opt = options;
   ScenarioParams sp;
   if (!GetScenario(opt.scenario, &sp)) {
     std::string names;
@@ -85,12 +87,14 @@ bool RunSimulation(const SimOptions& opt, std::string* error) {
   for (double r : {opt.camera_rate_hz, opt.sky_rate_hz, opt.gnss_rate_hz}) {
     if (r < 0 || r > opt.imu_rate_hz) return Fail(error, "sensor rates must be in [0, imu rate]");
   }
-  dataset::DatasetInfo info = MakeDatasetInfo(opt);
-  if (std::string why; !dataset::ValidateDatasetInfo(info, &why)) return Fail(error, "dataset.yaml: " + why);
-
   std::error_code ec;
   fs::create_directories(fs::path(opt.out_dir) / "cam0", ec);
   if (ec) return Fail(error, opt.out_dir + ": cannot create: " + ec.message());
+  // Broadcast orbits first: with --nav the start time moves into the file's coverage.
+  std::unique_ptr<gnss::EphemerisStore> nav;
+  if (opt.write_gnss && opt.gnss_rate_hz > 0 && !PrepareGnssNav(&opt, &nav, error)) return false;
+  const dataset::DatasetInfo info = MakeDatasetInfo(opt);
+  if (std::string why; !dataset::ValidateDatasetInfo(info, &why)) return Fail(error, "dataset.yaml: " + why);
   const auto P = [&](const char* f) { return (fs::path(opt.out_dir) / f).string(); };
 
   World world;
@@ -106,7 +110,7 @@ bool RunSimulation(const SimOptions& opt, std::string* error) {
   std::unique_ptr<ForwardCameraSim> cam;
   if (info.forward.enabled) cam = std::make_unique<ForwardCameraSim>(world, traj, info.forward, opt.seed, copt);
 
-  SensorContext ctx{opt, info, world, traj};
+  SensorContext ctx{opt, info, world, traj, nav.get()};
   std::unique_ptr<SensorHook> gnss, sky;
   if (info.gnss.enabled) {
     gnss = MakeGnssHook(ctx, error);
