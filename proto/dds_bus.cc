@@ -39,6 +39,7 @@ constexpr std::array<StreamInfo, kNumStreams> kStreams = {{
     {"gnss_obs", "skygvins/gnss_obs", "skygvins_stream_writer", "skygvins_stream_reader"},
     {"eph_kepler", "skygvins/eph_kepler", "skygvins_ephemeris_writer", "skygvins_ephemeris_reader"},
     {"eph_glonass", "skygvins/eph_glonass", "skygvins_ephemeris_writer", "skygvins_ephemeris_reader"},
+    {"iono", "skygvins/iono", "skygvins_ephemeris_writer", "skygvins_ephemeris_reader"},
 }};
 
 const StreamInfo& Info(Stream s) { return kStreams[static_cast<size_t>(s)]; }
@@ -52,6 +53,7 @@ fdds::TopicDataType* NewType(Stream s) {
     case Stream::kGnssObs: return new skygvins_dds::GnssObsEpochPubSubType();
     case Stream::kKeplerEph: return new skygvins_dds::KeplerEphemerisPubSubType();
     case Stream::kGlonassEph: return new skygvins_dds::GlonassEphemerisPubSubType();
+    case Stream::kIono: return new skygvins_dds::KlobucharIonoPubSubType();
   }
   return nullptr;
 }

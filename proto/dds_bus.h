@@ -38,8 +38,8 @@ std::string ValidateBusOptions(const BusOptions& o);
 // The embedded copy of proto/qos/skygvins_qos.xml (generated at build time).
 const char* EmbeddedQosXml();
 
-enum class Stream { kImu, kImage, kFeatures, kSkyImage, kGnssObs, kKeplerEph, kGlonassEph };
-inline constexpr int kNumStreams = 7;
+enum class Stream { kImu, kImage, kFeatures, kSkyImage, kGnssObs, kKeplerEph, kGlonassEph, kIono };
+inline constexpr int kNumStreams = 8;
 const char* TopicName(Stream s);    // "skygvins/imu", ...
 const char* StreamName(Stream s);   // "imu", "image", "features", "sky_image", "gnss_obs", ...
 
@@ -52,6 +52,7 @@ template <> struct StreamOf<skygvins_dds::SkyImage> { static constexpr Stream va
 template <> struct StreamOf<skygvins_dds::GnssObsEpoch> { static constexpr Stream value = Stream::kGnssObs; };
 template <> struct StreamOf<skygvins_dds::KeplerEphemeris> { static constexpr Stream value = Stream::kKeplerEph; };
 template <> struct StreamOf<skygvins_dds::GlonassEphemeris> { static constexpr Stream value = Stream::kGlonassEph; };
+template <> struct StreamOf<skygvins_dds::KlobucharIono> { static constexpr Stream value = Stream::kIono; };
 
 // Wall clock (CLOCK_REALTIME) in ns, as written into StampHeader::publish_ns.
 int64_t WallClockNs();

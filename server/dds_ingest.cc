@@ -110,7 +110,8 @@ std::unique_ptr<DdsIngest> DdsIngest::Start(const ServerConfig& config, Fleet* f
       !add(dds::Stream::kSkyImage, std::make_unique<Listener<skygvins_dds::SkyImage>>(fleet)) ||
       !add(dds::Stream::kGnssObs, std::make_unique<Listener<skygvins_dds::GnssObsEpoch>>(fleet)) ||
       !add(dds::Stream::kKeplerEph, std::make_unique<Listener<skygvins_dds::KeplerEphemeris>>(fleet)) ||
-      !add(dds::Stream::kGlonassEph, std::make_unique<Listener<skygvins_dds::GlonassEphemeris>>(fleet))) {
+      !add(dds::Stream::kGlonassEph, std::make_unique<Listener<skygvins_dds::GlonassEphemeris>>(fleet)) ||
+      !add(dds::Stream::kIono, std::make_unique<Listener<skygvins_dds::KlobucharIono>>(fleet))) {
     return nullptr;
   }
   return in;

@@ -216,6 +216,16 @@ class FusionPort final : public EstimatorPort {
       Verdict operator()(const skygvins_dds::GnssObsEpoch& m) { return FromStatus(self->est_->AddGnssEpoch(ToEpoch(m))); }
       Verdict operator()(const skygvins_dds::KeplerEphemeris& m) { return FromStatus(self->est_->AddEphemeris(ToKepler(m))); }
       Verdict operator()(const skygvins_dds::GlonassEphemeris& m) { return FromStatus(self->est_->AddEphemeris(ToGlonass(m))); }
+      Verdict operator()(const skygvins_dds::KlobucharIono& m) {
+        if (m.gnss_id() != skygvins_dds::GNSS_ID_GPS) return {};  // the estimator uses the GPS set
+        gnss::KlobucharParams k;
+        for (int i = 0; i < 4; ++i) {
+          k.alpha[i] = m.alpha()[i];
+          k.beta[i] = m.beta()[i];
+        }
+        k.valid = true;
+        return FromStatus(self->est_->AddIonosphere(k));
+      }
     };
     return std::visit(Visitor{this}, s.payload);
   }

@@ -16,7 +16,8 @@ namespace skygvins::server {
 // Images travel as shared_ptr so queues and the latest-sky-image slot never copy pixels.
 using Payload = std::variant<skygvins_dds::ImuSample, std::shared_ptr<const skygvins_dds::CameraImage>,
                              skygvins_dds::FeatureFrame, std::shared_ptr<const skygvins_dds::SkyImage>,
-                             skygvins_dds::GnssObsEpoch, skygvins_dds::KeplerEphemeris, skygvins_dds::GlonassEphemeris>;
+                             skygvins_dds::GnssObsEpoch, skygvins_dds::KeplerEphemeris, skygvins_dds::GlonassEphemeris,
+                             skygvins_dds::KlobucharIono>;
 
 struct IngestSample {
   dds::Stream stream = dds::Stream::kImu;

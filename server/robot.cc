@@ -108,7 +108,7 @@ void Robot::Run() {
       const size_t i = static_cast<size_t>(s.stream);
       // Ephemerides are not sensor-timed (their stamp is the decode time); they skip the
       // clock checks and the reorder buffer: the estimator needs them before the epochs they serve.
-      if (s.stream == dds::Stream::kKeplerEph || s.stream == dds::Stream::kGlonassEph) {
+      if (s.stream == dds::Stream::kKeplerEph || s.stream == dds::Stream::kGlonassEph || s.stream == dds::Stream::kIono) {
         Feed(std::move(s));
         continue;
       }
@@ -181,7 +181,7 @@ api::HealthComponent Robot::IngestHealth(SteadyClock::time_point now) const {
     dropped += k.dropped.load();
     lost += k.lost.load();
     if (k.received.load() > 0 && i != static_cast<size_t>(dds::Stream::kKeplerEph) &&
-        i != static_cast<size_t>(dds::Stream::kGlonassEph)) {
+        i != static_cast<size_t>(dds::Stream::kGlonassEph) && i != static_cast<size_t>(dds::Stream::kIono)) {
       const double age = static_cast<double>(SteadyNs(now) - k.last_seen_ns.load()) * 1e-9;
       newest_age = std::min(newest_age, age);
       const std::string n = dds::StreamName(static_cast<dds::Stream>(i));

@@ -222,4 +222,16 @@ Verdict Validate(const skygvins_dds::GlonassEphemeris& s) {
   return {};
 }
 
+Verdict Validate(const skygvins_dds::KlobucharIono& s) {
+  if (Verdict v = Header(s.header(), "iono"); !v.ok()) return v;
+  if (s.gnss_id() != skygvins_dds::GNSS_ID_GPS && s.gnss_id() != skygvins_dds::GNSS_ID_BEIDOU) {
+    return Fail(Reject::kInvalidValue, "iono.gnss_id = " + std::to_string(s.gnss_id()) + ": Klobuchar sets come from GPS or BeiDou");
+  }
+  for (int i = 0; i < 4; ++i) {
+    SG_FINITE(s.alpha()[i], "iono.alpha[" + std::to_string(i) + "]");
+    SG_FINITE(s.beta()[i], "iono.beta[" + std::to_string(i) + "]");
+  }
+  return {};
+}
+
 }  // namespace skygvins::server

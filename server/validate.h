@@ -50,5 +50,6 @@ Verdict Validate(const skygvins_dds::FeatureFrame& s);
 Verdict Validate(const skygvins_dds::GnssObsEpoch& s);
 Verdict Validate(const skygvins_dds::KeplerEphemeris& s);
 Verdict Validate(const skygvins_dds::GlonassEphemeris& s);
+Verdict Validate(const skygvins_dds::KlobucharIono& s);
 
 }  // namespace skygvins::server

@@ -299,7 +299,8 @@ int RunReplay(int argc, char** argv) {
   fdds::DataWriter* w_obs = w_sky ? b->MakeWriter(dds::Stream::kGnssObs, &error) : nullptr;
   fdds::DataWriter* w_kep = w_obs ? b->MakeWriter(dds::Stream::kKeplerEph, &error) : nullptr;
   fdds::DataWriter* w_glo = w_kep ? b->MakeWriter(dds::Stream::kGlonassEph, &error) : nullptr;
-  if (w_glo == nullptr) { std::cerr << "replay: " << error << "\n"; return 1; }
+  fdds::DataWriter* w_iono = w_glo ? b->MakeWriter(dds::Stream::kIono, &error) : nullptr;
+  if (w_iono == nullptr) { std::cerr << "replay: " << error << "\n"; return 1; }
 
   const auto wait_until = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
   while (!g_stop && dds::Bus::MatchedReaders(w_imu) == 0 && std::chrono::steady_clock::now() < wait_until) {
@@ -317,6 +318,18 @@ int RunReplay(int argc, char** argv) {
   for (const auto& g : nav.AllGlonass()) {
     auto m = ToDds(g, robot, seq_eph++);
     w_glo->write(&m);
+  }
+  uint32_t seq_iono = 0;
+  for (const auto& [iono, gid] : {std::pair{nav.iono_gps, skygvins_dds::GNSS_ID_GPS}, std::pair{nav.iono_beidou, skygvins_dds::GNSS_ID_BEIDOU}}) {
+    if (!iono.valid) continue;
+    skygvins_dds::KlobucharIono m;
+    FillHeader(m.header(), robot, "gnss0", timeline.front().t_ns, seq_iono++);
+    m.gnss_id(gid);
+    for (int i = 0; i < 4; ++i) {
+      m.alpha()[i] = iono.alpha[i];
+      m.beta()[i] = iono.beta[i];
+    }
+    w_iono->write(&m);
   }
 
   SkyPrefetch sky_cache(ds.sky_images);
