@@ -57,6 +57,8 @@ def main():
             # The peer: nginx serving the same bytes as a static file, on loopback.
             root = os.path.join(work, "www")
             os.makedirs(root)
+            os.chmod(work, 0o755)  # nginx workers started by root run as an unprivileged user
+            os.chmod(root, 0o755)
             with open(os.path.join(root, "pose.json"), "wb") as f:
                 f.write(body)
             port = free_port()
@@ -69,10 +71,11 @@ def main():
                         " uwsgi_temp_path %s/tmp; scgi_temp_path %s/tmp;\n"
                         "  server { listen 127.0.0.1:%d; root %s; } }\n" % ((work,) * 7 + (port, root)))
             os.makedirs(os.path.join(work, "tmp"))
-            nginx = subprocess.Popen(["nginx", "-c", conf, "-p", work, "-g", "daemon off;"],
+            nginx = subprocess.Popen(["nginx", "-c", conf, "-p", work + "/", "-g", "daemon off;"],
                                      stderr=open(os.path.join(work, "nginx.log"), "w"))
             wait_for(lambda: subprocess.run(["curl", "-sf", "-o", "/dev/null", "http://127.0.0.1:%d/pose.json" % port]).returncode == 0
-                     if os.path.exists("/usr/bin/curl") else True, 10, "nginx")
+                     if os.path.exists("/usr/bin/curl") else True, 10,
+                     "nginx (log: %s)" % open(os.path.join(work, "nginx.log")).read()[-300:])
             srv = wrk("http://127.0.0.1:%d/v1/robots/bench1/pose" % stack.port, stack.token, a.duration, a.connections, a.threads)
             ngx = wrk("http://127.0.0.1:%d/pose.json" % port, stack.token, a.duration, a.connections, a.threads)
         finally:
@@ -82,8 +85,8 @@ def main():
             stack.stop()
     ratio = srv[0] / ngx[0]
     print("pose body: %d bytes, %d connections, %d s each" % (len(body), a.connections, a.duration))
-    print("skygvins-server  %10.0f req/s  p50 %s  p99 %s  non-2xx %d" % srv)
-    print("nginx (static)   %10.0f req/s  p50 %s  p99 %s  non-2xx %d" % ngx)
+    print("skygvins-server  %10.0f req/s  non-2xx %d  p50 %s  p99 %s" % srv)
+    print("nginx (static)   %10.0f req/s  non-2xx %d  p50 %s  p99 %s" % ngx)
     print("ratio server/nginx = %.2f (required >= %.2f)" % (ratio, a.min_ratio))
     if srv[1] or ngx[1]:
         print("FAIL: non-2xx responses")
