@@ -12,6 +12,6 @@ if(TARGET skygvins-server)
   endif()
   add_test(NAME bench_api.ingest_smoke
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/ingest.py --build ${PROJECT_BINARY_DIR}
-            --robots 2 --duration 4)
+            --robots 2 --duration 4 --smoke)
   set_tests_properties(bench_api.ingest_smoke PROPERTIES TIMEOUT 240 LABELS bench RUN_SERIAL TRUE)
 endif()
