@@ -1,6 +1,8 @@
 # Sky-GVINS fusion: the Estimator facade, GNSS front end (preselection, sky gate, WLS + FDE),
 # and (later) the GNSS factors in the VIO window.
+find_package(Ceres REQUIRED)
 skygvins_add_library(fusion
   SOURCES
-    types.cc options.cc health.cc imu_attitude.cc gnss_wls.cc gnss_frontend.cc sky_gate.cc estimator.cc
-  PUBLIC_DEPS skygvins::gnss skygvins::camera skygvins::common)
+    types.cc options.cc health.cc imu_attitude.cc gnss_wls.cc gnss_frontend.cc gnss_factors.cc global_aligner.cc sky_gate.cc
+    estimator.cc
+  PUBLIC_DEPS skygvins::gnss skygvins::camera skygvins::common Ceres::ceres)

@@ -59,6 +59,7 @@ struct CameraOptions {
   camera::CameraParams camera;    // forward camera intrinsics; width 0 = not configured
   Eigen::Quaterniond q_b_c = Eigen::Quaterniond::Identity();
   Eigen::Vector3d p_b_c = Eigen::Vector3d::Zero();
+  double pixel_noise_px = 1.0;    // feature track noise sigma
 };
 
 struct EstimatorOptions {
