@@ -5,4 +5,5 @@ skygvins_add_library(fusion
   SOURCES
     types.cc options.cc health.cc imu_attitude.cc gnss_wls.cc gnss_frontend.cc gnss_factors.cc global_aligner.cc sky_gate.cc
     estimator.cc
+  DEPS skygvins::sky
   PUBLIC_DEPS skygvins::gnss skygvins::camera skygvins::common Ceres::ceres)

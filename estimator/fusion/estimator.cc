@@ -161,8 +161,8 @@ struct Estimator::Impl {
     }
   }
 
-  std::optional<Eigen::Quaterniond> SkyAttitudeEnu() const {
-    // The first implementation has no yaw between the IMU world frame and ENU: unknown.
+  std::optional<SkyGate::Attitude> SkyAttitudeEnu() const {
+    // Without VIO there is no yaw between the IMU world frame and ENU: unknown.
     return std::nullopt;
   }
 
@@ -171,7 +171,18 @@ struct Estimator::Impl {
     std::optional<Eigen::Vector3d> prior;
     if (has_fix && NsToSec(t - fix_t) < opt.gnss.stale_after_s) prior = last_fix_ecef;
     SkyQuery q;
-    if (opt.mode == EstimatorMode::kSkyGvins) q = sky.Query(t, SkyAttitudeEnu());
+    if (opt.mode == EstimatorMode::kSkyGvins) {
+      q = sky.Query(t, SkyAttitudeEnu());
+      const SkyGate::Mask& m = sky.last_mask();
+      if (m.t_ns != sky_mask.t_ns) {
+        sky_mask.t_ns = m.t_ns;
+        sky_mask.width = m.width;
+        sky_mask.height = m.height;
+        sky_mask.data = m.data;
+        sky_mask.valid = m.valid;
+        sky_mask.reason = m.reason;
+      }
+    }
     GnssEpochResult r = gnss_fe.Process(epoch, t, prior, q);
     last_epoch_t = t;
     fault_unresolved = false;

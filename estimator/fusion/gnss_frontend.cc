@@ -227,7 +227,7 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
     bool elevation_ok = ae.el_rad >= g.elevation_mask_deg * kDegToRad;
     if (opt_.mode == EstimatorMode::kSkyGvins && sky.classify) {
       std::string why;
-      r.verdict = sky.classify(AzElToEnuUnit(ae), &r.pixel, &r.has_pixel, &why);
+      r.verdict = sky.classify(c.st.p_ecef, *rcv, &r.pixel, &r.has_pixel, &why);
       r.verdict_reason = why;
       out.sky_used = true;
       if (r.verdict == SkyVerdict::kNlos) {

@@ -54,11 +54,11 @@ struct GnssEpochResult {
   int fde_excluded = 0;
 };
 
-// Answers, for an ENU line-of-sight unit vector at the receiver, LOS / NLOS / UNKNOWN and the
-// pixel. Implemented by the sky gate; empty function = no sky information.
+// Answers, for a satellite (ECEF, reception-time frame) seen from a receiver (ECEF), LOS / NLOS /
+// UNKNOWN and the pixel. Implemented by the sky gate; empty function = no sky information.
 struct SkyQuery {
-  std::function<SkyVerdict(const Eigen::Vector3d& los_enu, Eigen::Vector2d* pixel, bool* has_pixel,
-                           std::string* why)>
+  std::function<SkyVerdict(const Eigen::Vector3d& sat_ecef, const Eigen::Vector3d& rcv_ecef, Eigen::Vector2d* pixel,
+                           bool* has_pixel, std::string* why)>
       classify;
   std::string status;  // reason shown when classify is empty
 };

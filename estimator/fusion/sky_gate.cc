@@ -5,6 +5,11 @@
 #include <cstring>
 #include <sstream>
 
+#include "estimator/camera/camera_model.h"
+#include "estimator/sky/backprojection.h"
+#include "estimator/sky/segmentation.h"
+#include "estimator/sky/valid_region.h"
+
 namespace skygvins::fusion {
 
 bool CopyImage(const ImageView& v, OwnedImage* out) {
@@ -32,9 +37,29 @@ bool CopyImage(const ImageView& v, OwnedImage* out) {
   return true;
 }
 
-struct SkyGate::Impl {};
+struct SkyGate::Impl {
+  std::unique_ptr<camera::CameraModel> cam;
+  std::string cam_error;
+  sky::ValidRegion region;
+  sky::SegmentationOptions seg_opt;
+  sky::FrameHistory history;
+  sky::SegmentationWorkspace ws;
+  sky::SegmentationResult seg;
+  sky::BackProjectionOptions bp;
+  bool method_ok = false;
+};
 
-SkyGate::SkyGate(const EstimatorOptions& options) : impl_(std::make_unique<Impl>()), opt_(options) {}
+SkyGate::SkyGate(const EstimatorOptions& options) : impl_(std::make_unique<Impl>()), opt_(options) {
+  if (options.mode != EstimatorMode::kSkyGvins) return;
+  impl_->cam = camera::MakeCameraModel(options.sky.camera, &impl_->cam_error);
+  if (impl_->cam) impl_->region = sky::ValidRegion::FromCamera(*impl_->cam);
+  // Command-level names: otsu (the paper), local (Table 2 "Local"), ours (the sky module's best).
+  const std::string name = options.sky.method == "ours" ? "best" : options.sky.method;
+  if (auto m = sky::ParseSegmentationMethod(name)) {
+    impl_->seg_opt.method = *m;
+    impl_->method_ok = true;
+  }
+}
 SkyGate::~SkyGate() = default;
 
 void SkyGate::AddImage(OwnedImage image) {
@@ -45,10 +70,20 @@ void SkyGate::AddImage(OwnedImage image) {
 void SkyGate::Reset() {
   images_.clear();
   mask_ = Mask{};
+  segmented_t_ = -1;
+  impl_->history = sky::FrameHistory{};
 }
 
-SkyQuery SkyGate::Query(TimeNs t_ns, const std::optional<Eigen::Quaterniond>& q_enu_sky) {
+SkyQuery SkyGate::Query(TimeNs t_ns, const std::optional<Attitude>& att) {
   SkyQuery q;
+  if (!impl_->cam) {
+    q.status = "sky camera model unusable (" + impl_->cam_error + "): elevation mask";
+    return q;
+  }
+  if (!impl_->method_ok) {
+    q.status = "sky method '" + opt_.sky.method + "' unknown to the sky module: elevation mask";
+    return q;
+  }
   const OwnedImage* best = nullptr;
   TimeNs best_dt = 0;
   for (const OwnedImage& im : images_) {
@@ -64,11 +99,59 @@ SkyQuery SkyGate::Query(TimeNs t_ns, const std::optional<Eigen::Quaterniond>& q_
     q.status = os.str();
     return q;
   }
-  if (!q_enu_sky) {
+  if (!att) {
     q.status = "sky camera attitude in ENU not known yet (yaw offset not aligned): elevation mask";
     return q;
   }
-  q.status = "sky segmentation not integrated in this build: elevation mask";
+  if (best->width != impl_->cam->width() || best->height != impl_->cam->height()) {
+    os << "sky image " << best->width << "x" << best->height << " does not match the sky camera "
+       << impl_->cam->width() << "x" << impl_->cam->height() << ": elevation mask";
+    q.status = os.str();
+    return q;
+  }
+  if (segmented_t_ != best->t_ns) {
+    sky::ImageView v;
+    v.width = best->width;
+    v.height = best->height;
+    v.format = best->channels == 1 ? sky::PixelFormat::kGray8 : sky::PixelFormat::kBgr8;
+    v.stride = static_cast<size_t>(best->width) * best->channels;
+    v.data = best->data.data();
+    sky::Segment(v, impl_->region, impl_->seg_opt, &impl_->history, &impl_->ws, &impl_->seg);
+    segmented_t_ = best->t_ns;
+    mask_.t_ns = best->t_ns;
+    mask_.valid = impl_->seg.ok();
+    mask_.reason = impl_->seg.ok() ? "" : std::string(sky::MaskStatusName(impl_->seg.status)) + ": " + impl_->seg.reason;
+    mask_.width = impl_->seg.sky.width;
+    mask_.height = impl_->seg.sky.height;
+    mask_.data = impl_->seg.sky.data;
+  }
+  os << "mask " << (impl_->seg.ok() ? "ok" : mask_.reason) << " from " << NsToSec(best_dt) << " s away ("
+     << sky::SegmentationMethodName(impl_->seg_opt.method) << ")";
+  q.status = os.str();
+  sky::SkyCameraPose pose;
+  pose.anchor_ecef = att->anchor_ecef;
+  pose.yaw_offset_rad = att->psi;
+  pose.q_w_b = att->q_w_b;
+  pose.q_b_c = opt_.sky.q_b_sky;
+  Impl* impl = impl_.get();
+  q.classify = [impl, pose](const Eigen::Vector3d& sat_ecef, const Eigen::Vector3d& rcv_ecef, Eigen::Vector2d* px,
+                            bool* has_px, std::string* why) {
+    const sky::SatelliteInput in{SatId{}, sat_ecef};
+    const std::vector<sky::SatelliteVisibility> v = sky::ClassifySatellites(
+        std::span<const sky::SatelliteInput>(&in, 1), rcv_ecef, pose, *impl->cam, impl->seg, impl->region, impl->bp);
+    if (v.empty()) {
+      *why = "not classified";
+      return SkyVerdict::kUnknown;
+    }
+    *has_px = v[0].projected;
+    if (v[0].projected) *px = v[0].uv;
+    *why = std::string(sky::VerdictName(v[0].verdict)) + " (" + sky::VerdictReasonName(v[0].reason) + ")";
+    switch (v[0].verdict) {
+      case sky::Verdict::kLos: return SkyVerdict::kLos;
+      case sky::Verdict::kNlos: return SkyVerdict::kNlos;
+      default: return SkyVerdict::kUnknown;
+    }
+  };
   return q;
 }
 

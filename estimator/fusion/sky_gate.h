@@ -36,9 +36,15 @@ class SkyGate {
   void AddImage(OwnedImage image);
   void Reset();
 
-  // Verdict source for the epoch at t_ns, given the sky camera orientation in ENU (nullopt:
-  // attitude/yaw not known yet -> no verdicts, with the reason in status).
-  SkyQuery Query(TimeNs t_ns, const std::optional<Eigen::Quaterniond>& q_enu_sky);
+  // Attitude of the sky camera: local world -> ENU by psi, body attitude, extrinsic.
+  struct Attitude {
+    Eigen::Vector3d anchor_ecef = Eigen::Vector3d::Zero();
+    double psi = 0.0;
+    Eigen::Quaterniond q_w_b = Eigen::Quaterniond::Identity();
+  };
+  // Verdict source for the epoch at t_ns (nullopt attitude: yaw not aligned yet -> no verdicts,
+  // with the reason in status). The nearest image is segmented once and cached.
+  SkyQuery Query(TimeNs t_ns, const std::optional<Attitude>& attitude);
 
   struct Mask {
     TimeNs t_ns = 0;
@@ -54,6 +60,7 @@ class SkyGate {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::deque<OwnedImage> images_;
+  TimeNs segmented_t_ = -1;
   Mask mask_;
   EstimatorOptions opt_;
 };

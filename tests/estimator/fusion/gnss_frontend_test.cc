@@ -130,7 +130,10 @@ TEST(GnssFrontEnd, NlosVerdictNeverContributes) {
   const SatId nlos = ep.sats[1].sat;
   // A sky query that calls everything with negative east component NLOS, the rest LOS.
   SkyQuery q;
-  q.classify = [](const Eigen::Vector3d& los_enu, Eigen::Vector2d* px, bool* has_px, std::string* why) {
+  q.classify = [](const Eigen::Vector3d& sat, const Eigen::Vector3d& rcv, Eigen::Vector2d* px, bool* has_px,
+                  std::string* why) {
+    const AzEl ae = SatelliteAzEl(sat, rcv);
+    const Eigen::Vector3d los_enu = AzElToEnuUnit(ae);
     *px = Eigen::Vector2d(los_enu.x(), los_enu.y());
     *has_px = true;
     *why = "test";

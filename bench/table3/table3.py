@@ -1,0 +1,164 @@
+#!/usr/bin/env python3
+"""The paper's Table 3 (ATE RMSE, metres) on the four simulated scenarios, plus NLOS bookkeeping.
+
+For every scenario: simulate (or reuse) a dataset, run `skygvins run` in every mode, evaluate with
+`skygvins eval` (no alignment for GNSS modes, se3 for vio, as the paper), and compare the sky
+verdicts with the simulator's labels (gnss_truth.csv: NLOS positive). Then check the claims of
+issue 6 and say which hold.
+
+usage: table3.py --skygvins BUILD/tools/skygvins/skygvins [--seed 1] [--duration 360]
+                 [--work DIR] [--scenarios street01,...] [--modes ...] [--reuse] [--no-check]
+"""
+import argparse
+import csv
+import os
+import re
+import subprocess
+import sys
+import time
+
+SCENARIOS = ["street01", "street02", "street03", "bridge01"]
+MODES = ["vio", "gvins", "skygvins-local", "skygvins-otsu", "skygvins-ours"]
+LABEL = {"vio": "VIO (VINS-Mono role)", "gvins": "GVINS (elevation mask)", "skygvins-local": "Sky-GVINS(L)",
+         "skygvins-otsu": "Sky-GVINS(O)", "skygvins-ours": "Sky-GVINS(ours)"}
+
+
+def run(cmd, log):
+    t0 = time.time()
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    with open(log, "w") as f:
+        f.write(" ".join(cmd) + "\n" + p.stdout)
+    return p.returncode, p.stdout, time.time() - t0
+
+
+def ate_rmse(text):
+    m = re.search(r"^ATE\s+rmse\s+([0-9.eE+-]+)", text, re.M)
+    return float(m.group(1)) if m else None
+
+
+def nlos_stats(sats_csv, truth_csv):
+    truth = {}
+    with open(truth_csv) as f:
+        r = csv.reader(f)
+        next(r)
+        for row in r:
+            truth[(int(row[0]), row[1])] = row[2]
+    tp = fp = fn = tn = unknown = 0
+    with open(sats_csv) as f:
+        r = csv.reader(f)
+        next(r)
+        for row in r:
+            lab = truth.get((int(row[0]), row[1]))
+            if lab not in ("LOS", "NLOS"):
+                continue
+            v = row[2]
+            if v == "UNKNOWN":
+                unknown += 1
+            elif v == "NLOS":
+                tp += lab == "NLOS"
+                fp += lab == "LOS"
+            else:
+                fn += lab == "NLOS"
+                tn += lab == "LOS"
+    prec = tp / (tp + fp) if tp + fp else float("nan")
+    rec = tp / (tp + fn) if tp + fn else float("nan")
+    return prec, rec, unknown, tp + fp + fn + tn
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--skygvins", required=True)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--duration", type=float, default=360.0)
+    ap.add_argument("--work", default="table3_work")
+    ap.add_argument("--scenarios", default=",".join(SCENARIOS))
+    ap.add_argument("--modes", default=",".join(MODES))
+    ap.add_argument("--datasets", default="", help="folder holding <scenario>/ datasets to use as they are")
+    ap.add_argument("--reuse", action="store_true", help="reuse datasets already in --work")
+    ap.add_argument("--no-check", action="store_true", help="print the table only (smoke runs)")
+    a = ap.parse_args()
+    scenarios = [s for s in a.scenarios.split(",") if s]
+    modes = [m for m in a.modes.split(",") if m]
+    os.makedirs(a.work, exist_ok=True)
+    ate, nlos, speed = {}, {}, {}
+    for sc in scenarios:
+        ds = os.path.join(a.datasets, sc) if a.datasets else os.path.join(a.work, f"{sc}_seed{a.seed}")
+        if not a.datasets and not (a.reuse and os.path.exists(os.path.join(ds, "dataset.yaml"))):
+            rc, out, _ = run([a.skygvins, "sim", "--scenario", sc, "--seed", str(a.seed), "--duration",
+                              str(a.duration), "--out", ds, "--quiet"], os.path.join(a.work, f"{sc}_sim.log"))
+            if rc != 0:
+                print(f"{sc}: simulation failed:\n{out}", file=sys.stderr)
+                return 1
+        for mode in modes:
+            est = os.path.join(a.work, f"{sc}_{mode}.tum")
+            sats = os.path.join(a.work, f"{sc}_{mode}_sats.csv")
+            cmd = [a.skygvins, "run", "--dataset", ds, "--mode", mode, "--out", est, "--quiet"]
+            if mode != "vio":
+                cmd += ["--sats", sats]
+            rc, out, wall = run(cmd, os.path.join(a.work, f"{sc}_{mode}_run.log"))
+            m = re.search(r"([0-9.]+)x real time", out)
+            speed[(sc, mode)] = float(m.group(1)) if m else None
+            if rc != 0:
+                print(f"{sc} {mode}: run failed (see {a.work}/{sc}_{mode}_run.log): {out.strip()[-300:]}",
+                      file=sys.stderr)
+                ate[(sc, mode)] = None
+                continue
+            align = "se3" if mode == "vio" else "none"
+            rc, out, _ = run([a.skygvins, "eval", "--gt", os.path.join(ds, "groundtruth.tum"), "--est", est,
+                              "--align", align], os.path.join(a.work, f"{sc}_{mode}_eval.log"))
+            ate[(sc, mode)] = ate_rmse(out) if rc == 0 else None
+            truth = os.path.join(ds, "gnss_truth.csv")
+            if mode.startswith("skygvins") and os.path.exists(truth) and os.path.exists(sats):
+                nlos[(sc, mode)] = nlos_stats(sats, truth)
+
+    def fmt(v):
+        return "   -   " if v is None else f"{v:7.2f}"
+
+    print(f"\nTable 3: ATE RMSE (m), seed {a.seed}, {a.duration:.0f} s; GNSS modes unaligned, vio se3")
+    print(f"{'method':26s}" + "".join(f"{s:>10s}" for s in scenarios))
+    for mode in modes:
+        print(f"{LABEL.get(mode, mode):26s}" + "".join(f"{fmt(ate.get((s, mode))):>10s}" for s in scenarios))
+    if nlos:
+        print("\nNLOS verdicts vs simulator labels (NLOS positive): precision / recall (UNKNOWN, n)")
+        for mode in modes:
+            if not mode.startswith("skygvins"):
+                continue
+            cells = []
+            for s in scenarios:
+                st = nlos.get((s, mode))
+                cells.append("      -      " if st is None else f"{st[0]:.2f}/{st[1]:.2f} ({st[2]},{st[3]})")
+            print(f"{LABEL.get(mode, mode):26s}" + "  ".join(f"{c:>20s}" for c in cells))
+    print("\nspeed (x real time): " + ", ".join(
+        f"{s}/{m} {speed[(s, m)]:.1f}" for (s, m) in speed if speed[(s, m)] is not None))
+    if a.no_check:
+        return 0
+    fails = []
+
+    def get(s, m):
+        return ate.get((s, m))
+
+    for s in ("street01", "street02"):
+        g, o = get(s, "gvins"), get(s, "skygvins-otsu")
+        if s in scenarios and (g is None or o is None or not o <= 0.7 * g):
+            fails.append(f"{s}: skygvins-otsu {fmt(o).strip()} not >= 30 % better than gvins {fmt(g).strip()}")
+    for s in ("street03", "bridge01"):
+        g, o = get(s, "gvins"), get(s, "skygvins-otsu")
+        if s in scenarios and (g is None or o is None or not o <= 1.05 * g):
+            fails.append(f"{s}: skygvins-otsu {fmt(o).strip()} not within 5 % of gvins {fmt(g).strip()}")
+    if a.duration > 300:
+        for s in scenarios:
+            v = get(s, "vio")
+            for m in modes:
+                if m != "vio" and (get(s, m) is None or v is None or not get(s, m) < v):
+                    fails.append(f"{s}: {m} {fmt(get(s, m)).strip()} does not beat vio {fmt(v).strip()}")
+    for (s, m), x in speed.items():
+        if s == "street01" and (x is None or x < 5.0):
+            fails.append(f"street01/{m}: {x} x real time < 5x")
+    print("\nclaims: " + ("all hold" if not fails else f"{len(fails)} fail"))
+    for f in fails:
+        print("  FAIL " + f)
+    return 0 if not fails else 3
+
+
+if __name__ == "__main__":
+    sys.exit(main())
