@@ -143,8 +143,10 @@ bool GlobalAligner::Solve(bool init) {
   const size_t n = epochs_.size();
   std::vector<std::array<double, 4>> clk(n);
   std::vector<double> drift(n);
-  std::vector<std::array<double, 7>> pose(n);
-  std::vector<std::array<double, 9>> sb(n);
+  // Each epoch's local state enters as both bracketing states (tau = 0): Ceres needs distinct
+  // blocks, so a constant copy serves as the second one.
+  std::vector<std::array<double, 7>> pose(n), pose2(n);
+  std::vector<std::array<double, 9>> sb(n), sb2(n);
   const Eigen::Vector3d lever = opt_.p_b_antenna;
   for (size_t k = 0; k < n; ++k) {
     const Epoch& e = epochs_[k];
@@ -153,20 +155,26 @@ bool GlobalAligner::Solve(bool init) {
     const Eigen::Quaterniond q = e.local.q_w_b.normalized();
     pose[k] = {e.local.p_w.x(), e.local.p_w.y(), e.local.p_w.z(), q.x(), q.y(), q.z(), q.w()};
     sb[k] = {e.local.v_w.x(), e.local.v_w.y(), e.local.v_w.z(), 0, 0, 0, 0, 0, 0};
-    problem.AddParameterBlock(pose[k].data(), 7);
-    problem.SetParameterBlockConstant(pose[k].data());
-    problem.AddParameterBlock(sb[k].data(), 9);
-    problem.SetParameterBlockConstant(sb[k].data());
+    pose2[k] = pose[k];
+    sb2[k] = sb[k];
+    for (double* b : {pose[k].data(), pose2[k].data()}) {
+      problem.AddParameterBlock(b, 7);
+      problem.SetParameterBlockConstant(b);
+    }
+    for (double* b : {sb[k].data(), sb2[k].data()}) {
+      problem.AddParameterBlock(b, 9);
+      problem.SetParameterBlockConstant(b);
+    }
     problem.AddParameterBlock(&drift[k], 1);
     bool used_clock[4] = {false, false, false, false};
     for (const GnssMeasurement& m : e.meas) {
       used_clock[m.clock_index] = true;
       problem.AddResidualBlock(new PseudorangeFactor(m, 0.0, lever, R_ecef_enu_),
-                               new ceres::HuberLoss(a_.huber_whitened), pose[k].data(), pose[k].data(), &psi, anchor,
+                               new ceres::HuberLoss(a_.huber_whitened), pose[k].data(), pose2[k].data(), &psi, anchor,
                                &clk[k][m.clock_index]);
       if (m.has_doppler)
         problem.AddResidualBlock(new DopplerFactor(m, 0.0, lever, R_ecef_enu_), new ceres::HuberLoss(a_.huber_whitened),
-                                 pose[k].data(), sb[k].data(), pose[k].data(), sb[k].data(), &psi, anchor, &drift[k]);
+                                 pose[k].data(), sb[k].data(), pose2[k].data(), sb2[k].data(), &psi, anchor, &drift[k]);
     }
     if (k > 0) {
       const double dt = NsToSec(e.t_ns - epochs_[k - 1].t_ns);
