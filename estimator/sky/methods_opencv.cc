@@ -68,7 +68,9 @@ void UpsampleToMask(const cv::Mat& small, const ValidRegion& region, Mask* out) 
 }  // namespace
 
 void RegionDisc(const ValidRegion& region, double* cx, double* cy, double* radius) {
-  double sx = 0, sy = 0, n = 0;
+  // Centroid; radius from the widest row (a lens circle clipped by the frame keeps its diameter
+  // there) or from the area, whichever is larger.
+  double sx = 0, sy = 0, n = 0, widest = 0;
   for (int y = 0; y < region.height; ++y) {
     const RowSpan s = region.rows[static_cast<size_t>(y)];
     const double len = s.end - s.begin;
@@ -76,10 +78,11 @@ void RegionDisc(const ValidRegion& region, double* cx, double* cy, double* radiu
     sx += len * 0.5 * (s.begin + s.end - 1);
     sy += len * y;
     n += len;
+    widest = std::max(widest, len);
   }
   *cx = n > 0 ? sx / n : 0.5 * region.width;
   *cy = n > 0 ? sy / n : 0.5 * region.height;
-  *radius = std::max(1.0, std::sqrt(n / 3.14159265358979323846));
+  *radius = std::max({1.0, 0.5 * widest, std::sqrt(n / 3.14159265358979323846)});
 }
 
 void SegmentLocal(const ImageView& img, const ValidRegion& region, const uint8_t* grey_blur,

@@ -44,8 +44,8 @@ struct DegeneracyOptions {
 };
 
 struct LocalThresholdOptions {
-  int block_size = 51;     // odd neighbourhood size of the local mean
-  double offset = -5.0;    // sky if pixel > local mean - offset (negative: brighter than the mean)
+  int block_size = 101;  // odd neighbourhood size of the local mean (about R / 4.6 on 926 px images)
+  double offset = 5.0;   // sky if blurred grey > local mean - offset (cv::adaptiveThreshold's C)
 };
 
 struct SegmentationOptions {

@@ -27,15 +27,32 @@ struct SkyFeatureImage {
 
 bool ComputeSkyFeatures(const ImageView& img, const ValidRegion& region, SkyFeatureImage* out, std::string* error);
 
-struct SkyClassifierModel {
-  int hidden = 0;
-  std::vector<float> mean, inv_std;  // per-feature standardisation
-  std::vector<float> w1;             // hidden x features, row-major
+// One-hidden-layer ReLU perceptron with a logistic output, inputs standardised.
+struct SkyMlp {
+  int inputs = 0;
+  int hidden = 0;                    // 0: absent
+  std::vector<float> mean, inv_std;  // per input
+  std::vector<float> w1;             // hidden x inputs, row-major
   std::vector<float> b1;             // hidden
   std::vector<float> w2;             // hidden
   float b2 = 0.0f;
-  float threshold = 0.5f;            // sky if P(sky) >= threshold
-  int smooth_kernel = 1;             // odd box size applied to P(sky) before thresholding
+  bool IsValid(int expected_inputs, std::string* why = nullptr) const;
+};
+
+// Stage 2 (auto-context) sees the pixel features plus stage 1's P(sky) and its local means at
+// three scales, so it can overrule isolated sky-coloured patches inside facades and trees.
+inline constexpr int kSkyContextFeatureCount = 4;
+inline constexpr int kSkyStage2FeatureCount = kSkyFeatureCount + kSkyContextFeatureCount;
+
+struct SkyClassifierModel {
+  SkyMlp stage1;        // kSkyFeatureCount inputs
+  SkyMlp stage2;        // kSkyStage2FeatureCount inputs; optional (hidden == 0)
+  float threshold = 0.5f;  // sky if P(sky) >= threshold
+  int smooth_kernel = 1;   // odd box size applied to P(sky) (at work scale) before thresholding
+  int work_radius = 0;     // classify at a scale where the lens circle has this radius
+                           // (px; 0 = full resolution), then upsample P(sky) bilinearly
+  float min_component = 0.0f;  // drop sky components smaller than this share of the region
+                               // (sky-coloured window reflections in facades); 0 = keep all
   bool IsValid(std::string* why = nullptr) const;
 };
 
@@ -47,11 +64,33 @@ void WriteSkyClassifier(const SkyClassifierModel& m, std::ostream& out, const st
 // The trained model shipped in the repo (parsed once from the compiled-in text; immutable).
 const SkyClassifierModel& DefaultSkyClassifier();
 
-// P(sky) per pixel (0 outside the region), before smoothing.
-void PredictSkyProbability(const SkyFeatureImage& f, const ValidRegion& region, const SkyClassifierModel& m,
-                           std::vector<float>* prob);
+// The image and region resampled (INTER_AREA) so that the region's radius is work_radius (no-op when
+// work_radius is 0 or not smaller), and its features. The trainer samples these.
+struct SkyWorkImage {
+  std::vector<uint8_t> bgr;  // packed BGR, width * 3 bytes per row
+  int width = 0, height = 0;
+  ValidRegion region;
+  SkyFeatureImage features;
+};
+bool ComputeWorkFeatures(const ImageView& img, const ValidRegion& region, int work_radius, SkyWorkImage* out,
+                         std::string* error);
 
-// Features -> probability -> smoothing -> threshold, into *out (255 = sky inside region).
+// P(sky) of one perceptron per pixel (0 outside the region); f has mlp.inputs planes.
+void PredictMlp(const SkyFeatureImage& f, const ValidRegion& region, const SkyMlp& mlp, std::vector<float>* prob);
+
+// Stage-2 input planes: f's planes followed by the context of the stage-1 map p1.
+void AppendContextFeatures(const SkyFeatureImage& f, const ValidRegion& region, const std::vector<float>& p1,
+                           SkyFeatureImage* out);
+
+// P(sky) at full resolution (row-major, width * height; 0 outside the region): features at work
+// scale -> MLP -> smoothing -> bilinear upsampling.
+bool SkyProbability(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m,
+                    std::vector<float>* prob, std::string* error);
+
+// Clears 8-connected sky components of *mask smaller than min_fraction * region.Area().
+void RemoveSmallSkyComponents(Mask* mask, const ValidRegion& region, double min_fraction);
+
+// SkyProbability -> threshold -> RemoveSmallSkyComponents, into *out (255 = sky inside region).
 bool ClassifySky(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, Mask* out,
                  std::string* error);
 

@@ -89,6 +89,26 @@ ValidRegion ValidRegion::FromCamera(const camera::CameraModel& cam) {
   return r;
 }
 
+ValidRegion ValidRegion::Resampled(int w, int h) const {
+  ValidRegion r;
+  r.width = w;
+  r.height = h;
+  r.rows.resize(static_cast<size_t>(std::max(h, 0)));
+  if (width <= 0 || height <= 0) return r;
+  const double sx = static_cast<double>(width) / w, sy = static_cast<double>(height) / h;
+  for (int y = 0; y < h; ++y) {
+    const int fy = std::clamp(static_cast<int>((y + 0.5) * sy), 0, height - 1);
+    const RowSpan f = rows[static_cast<size_t>(fy)];
+    RowSpan s;
+    // Small pixel x is inside iff its centre (x + 0.5) * sx falls in [f.begin, f.end).
+    s.begin = std::clamp(static_cast<int>(std::ceil(f.begin / sx - 0.5)), 0, w);
+    s.end = std::clamp(static_cast<int>(std::ceil(f.end / sx - 0.5)), 0, w);
+    if (s.end < s.begin) s.end = s.begin;
+    r.rows[static_cast<size_t>(y)] = s;
+  }
+  return r;
+}
+
 size_t ValidRegion::Area() const {
   size_t a = 0;
   for (const RowSpan& s : rows) a += static_cast<size_t>(s.end - s.begin);

@@ -29,6 +29,9 @@ struct ValidRegion {
   // Pixels that unproject to a direction inside the model's valid range (its image circle).
   static ValidRegion FromCamera(const camera::CameraModel& cam);
 
+  // The same region sampled at the pixel centres of a w x h resampling of the image.
+  ValidRegion Resampled(int w, int h) const;
+
   bool Contains(int x, int y) const {
     if (y < 0 || y >= height) return false;
     const RowSpan& s = rows[static_cast<size_t>(y)];

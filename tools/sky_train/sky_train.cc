@@ -23,6 +23,7 @@
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "estimator/sky/segmentation.h"
 #include "estimator/sky/sky_classifier.h"
@@ -31,20 +32,21 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace skygvins::sky;
-constexpr int F = kSkyFeatureCount;
+constexpr int F1 = kSkyFeatureCount, F2 = kSkyStage2FeatureCount;
 
 struct Sample {
-  float x[F];
-  float y;       // 1 sky, 0 not
-  float weight;  // equalises images
+  float x[F2];  // stage 1 reads the first F1
+  float y;      // 1 sky, 0 not
 };
 
 struct Labelled {
   std::string name;
   cv::Mat bgr;
   Mask truth;
-  ValidRegion region;
-  std::vector<Sample> samples;
+  ValidRegion region;  // full resolution
+  SkyWorkImage work;   // work-scale image, region and stage-1 features
+  std::vector<std::pair<int, int>> pos;  // sampled work pixels
+  std::vector<Sample> samples;           // stage-1 features (x[0..F1)) and labels
 };
 
 struct TrainConfig {
@@ -56,14 +58,13 @@ struct TrainConfig {
   uint32_t seed = 1;
   float threshold = 0.5f;
   int smooth = 5;
+  int work_radius = 0;
+  bool stage2 = false;
 };
 
-SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainConfig& cfg) {
-  std::vector<const Sample*> all;
-  for (const Labelled* d : data)
-    for (const Sample& s : d->samples) all.push_back(&s);
-  // Standardisation from the training pixels.
-  SkyClassifierModel m;
+SkyMlp TrainMlp(const std::vector<const Sample*>& all, int F, const TrainConfig& cfg) {
+  SkyMlp m;
+  m.inputs = F;
   m.hidden = cfg.hidden;
   m.mean.assign(F, 0.0f);
   m.inv_std.assign(F, 1.0f);
@@ -83,24 +84,14 @@ SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainCo
   std::vector<double> w1(static_cast<size_t>(H) * F), b1(H, 0.0), w2(H), b2(1, 0.0);
   for (double& w : w1) w = nd(rng) * std::sqrt(2.0 / F);  // He initialisation for ReLU
   for (double& w : w2) w = nd(rng) * std::sqrt(1.0 / H);
-  // Adam state.
-  std::vector<double*> params;
-  std::vector<size_t> sizes;
-  auto reg = [&](std::vector<double>& v) {
-    params.push_back(v.data());
-    sizes.push_back(v.size());
-  };
-  reg(w1);
-  reg(b1);
-  reg(w2);
-  reg(b2);
-  std::vector<std::vector<double>> g(params.size()), mo(params.size()), ve(params.size());
-  for (size_t i = 0; i < params.size(); ++i) {
-    g[i].assign(sizes[i], 0.0);
-    mo[i].assign(sizes[i], 0.0);
-    ve[i].assign(sizes[i], 0.0);
+  std::vector<std::vector<double>*> params = {&w1, &b1, &w2, &b2};
+  std::vector<std::vector<double>> g(4), mo(4), ve(4);
+  for (size_t i = 0; i < 4; ++i) {
+    g[i].assign(params[i]->size(), 0.0);
+    mo[i].assign(params[i]->size(), 0.0);
+    ve[i].assign(params[i]->size(), 0.0);
   }
-  const double b1a = 0.9, b2a = 0.999, eps = 1e-8;
+  const double b1a = 0.9, b2a = 0.999, eps = 1e-8;  // Adam (Kingma & Ba 2015) defaults
   long step = 0;
   std::vector<size_t> order(all.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -111,7 +102,6 @@ SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainCo
     for (size_t start = 0; start < order.size(); start += cfg.batch) {
       const size_t end = std::min(order.size(), start + cfg.batch);
       for (auto& gi : g) std::fill(gi.begin(), gi.end(), 0.0);
-      double wsum = 0;
       for (size_t bi = start; bi < end; ++bi) {
         const Sample& s = *all[order[bi]];
         for (int k = 0; k < F; ++k) z[k] = (s.x[k] - m.mean[k]) * m.inv_std[k];
@@ -123,9 +113,7 @@ SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainCo
           h[j] = acc > 0 ? acc : 0;
           out += w2[j] * h[j];
         }
-        const double p = 1.0 / (1.0 + std::exp(-out));
-        const double d = (p - s.y) * s.weight;  // d(weighted cross-entropy)/d(out)
-        wsum += s.weight;
+        const double d = 1.0 / (1.0 + std::exp(-out)) - s.y;  // d(cross-entropy)/d(out)
         g[3][0] += d;
         for (int j = 0; j < H; ++j) {
           g[2][j] += d * h[j];
@@ -137,14 +125,15 @@ SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainCo
         }
       }
       ++step;
-      for (size_t i = 0; i < params.size(); ++i)
-        for (size_t k = 0; k < sizes[i]; ++k) {
-          double gr = g[i][k] / wsum;
-          if (i == 0 || i == 2) gr += cfg.weight_decay * params[i][k];
+      const double nb = static_cast<double>(end - start);
+      for (size_t i = 0; i < 4; ++i)
+        for (size_t k = 0; k < params[i]->size(); ++k) {
+          double gr = g[i][k] / nb;
+          if (i == 0 || i == 2) gr += cfg.weight_decay * (*params[i])[k];
           mo[i][k] = b1a * mo[i][k] + (1 - b1a) * gr;
           ve[i][k] = b2a * ve[i][k] + (1 - b2a) * gr * gr;
           const double mh = mo[i][k] / (1 - std::pow(b1a, step)), vh = ve[i][k] / (1 - std::pow(b2a, step));
-          params[i][k] -= lr * mh / (std::sqrt(vh) + eps);
+          (*params[i])[k] -= lr * mh / (std::sqrt(vh) + eps);
         }
     }
   }
@@ -152,35 +141,96 @@ SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainCo
   m.b1.assign(b1.begin(), b1.end());
   m.w2.assign(w2.begin(), w2.end());
   m.b2 = static_cast<float>(b2[0]);
-  m.threshold = cfg.threshold;
-  m.smooth_kernel = cfg.smooth;
   return m;
 }
 
-double Evaluate(const Labelled& d, const SkyClassifierModel& m, const std::string& dump_dir = "") {
+std::vector<const Sample*> Stage1Samples(const std::vector<const Labelled*>& data) {
+  std::vector<const Sample*> v;
+  for (const Labelled* d : data)
+    for (const Sample& s : d->samples) v.push_back(&s);
+  return v;
+}
+
+// Stage-2 samples of one image: its stage-1 features plus the context of `s1`'s map on it.
+void AddStage2Samples(const Labelled& d, const SkyMlp& s1, std::vector<Sample>* out) {
+  std::vector<float> p1;
+  PredictMlp(d.work.features, d.work.region, s1, &p1);
+  SkyFeatureImage f2;
+  AppendContextFeatures(d.work.features, d.work.region, p1, &f2);
+  for (size_t i = 0; i < d.pos.size(); ++i) {
+    Sample s = d.samples[i];
+    const size_t idx = static_cast<size_t>(d.pos[i].second) * f2.width + d.pos[i].first;
+    for (int k = 0; k < F2; ++k) s.x[k] = f2.plane(k)[idx];
+    out->push_back(s);
+  }
+}
+
+// Stage 1 on all training images; stage 2 (optional) on out-of-fold stage-1 maps: the training
+// images are split in two halves, each half's maps come from a stage 1 trained on the other half.
+SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainConfig& cfg) {
+  SkyClassifierModel m;
+  m.stage1 = TrainMlp(Stage1Samples(data), F1, cfg);
+  m.threshold = cfg.threshold;
+  m.smooth_kernel = cfg.smooth;
+  m.work_radius = cfg.work_radius;
+  if (!cfg.stage2) return m;
+  std::vector<const Labelled*> half[2];
+  for (size_t i = 0; i < data.size(); ++i) half[i % 2].push_back(data[i]);
+  std::vector<Sample> s2;
+  for (int hf = 0; hf < 2; ++hf) {
+    const SkyMlp other = TrainMlp(Stage1Samples(half[1 - hf]), F1, cfg);
+    for (const Labelled* d : half[hf]) AddStage2Samples(*d, other, &s2);
+  }
+  std::vector<const Sample*> p2;
+  for (const Sample& s : s2) p2.push_back(&s);
+  m.stage2 = TrainMlp(p2, F2, cfg);
+  return m;
+}
+
+constexpr float kThresholds[] = {0.35f, 0.40f, 0.45f, 0.50f, 0.55f, 0.60f, 0.65f};
+constexpr int kNumThresholds = 7;
+
+// IoU of the held-out image at every candidate threshold (one probability map).
+std::vector<double> Evaluate(const Labelled& d, const SkyClassifierModel& m, const std::string& dump_dir = "") {
   const ImageView v{d.bgr.cols, d.bgr.rows, PixelFormat::kBgr8, d.bgr.step[0], d.bgr.data};
-  Mask pred;
+  std::vector<float> prob;
   std::string err;
-  if (!ClassifySky(v, d.region, m, &pred, &err)) {
+  std::vector<double> ious(kNumThresholds, 0.0);
+  if (!SkyProbability(v, d.region, m, &prob, &err)) {
     std::fprintf(stderr, "sky_train: %s: %s\n", d.name.c_str(), err.c_str());
-    return 0.0;
+    return ious;
   }
-  if (!dump_dir.empty()) {
-    // Grey = true positive, white = false sky, dark grey = missed sky, black = true non-sky.
-    cv::Mat vis(pred.height, pred.width, CV_8UC1);
-    for (int y = 0; y < pred.height; ++y)
-      for (int x = 0; x < pred.width; ++x) {
-        const bool p = pred.at(x, y), t = d.truth.at(x, y);
-        vis.at<uint8_t>(y, x) = p && t ? 160 : (p ? 255 : (t ? 60 : 0));
-      }
-    cv::imwrite((fs::path(dump_dir) / (d.name + "_loio.png")).string(), vis);
+  for (int t = 0; t < kNumThresholds; ++t) {
+    Mask pred;
+    pred.Reset(d.bgr.cols, d.bgr.rows);
+    for (size_t i = 0; i < prob.size(); ++i) pred.data[i] = prob[i] >= kThresholds[t] ? 255 : 0;
+    for (size_t i = 0; i < prob.size(); ++i)
+      if (!d.region.Contains(static_cast<int>(i % pred.width), static_cast<int>(i / pred.width))) pred.data[i] = 0;
+    RemoveSmallSkyComponents(&pred, d.region, m.min_component);
+    ious[t] = SkyIou(pred, d.truth, d.region);
+    if (!dump_dir.empty() && kThresholds[t] == m.threshold) {
+      // 160 hit, 255 false sky, 60 missed sky, 0 true non-sky.
+      cv::Mat vis(pred.height, pred.width, CV_8UC1);
+      for (int y = 0; y < pred.height; ++y)
+        for (int x = 0; x < pred.width; ++x) {
+          const bool p = d.region.Contains(x, y) && pred.at(x, y), tr = d.truth.at(x, y);
+          vis.at<uint8_t>(y, x) = p && tr ? 160 : (p ? 255 : (tr ? 60 : 0));
+        }
+      cv::imwrite((fs::path(dump_dir) / (d.name + "_loio.png")).string(), vis);
+    }
   }
-  return SkyIou(pred, d.truth, d.region);
+  return ious;
+}
+
+int ThresholdIndex(float t) {
+  for (int i = 0; i < kNumThresholds; ++i)
+    if (std::abs(kThresholds[i] - t) < 1e-6f) return i;
+  return -1;
 }
 
 void Usage(FILE* f) {
   std::fprintf(f, "usage: sky_train --images DIR --masks DIR [--out FILE] [--hidden N] [--epochs N] [--samples N]\n"
-                  "                 [--seed N] [--threshold P] [--smooth K] [--no-cv] [--dump DIR]\n"
+                  "                 [--seed N] [--threshold P] [--smooth K] [--work-radius PX] [--stage2] [--no-cv] [--dump DIR]\n"
                   "  --dump DIR  write each held-out image's error map (160 hit, 255 false sky, 60 missed sky)\n");
 }
 
@@ -210,7 +260,9 @@ int main(int argc, char** argv) {
     else if (a == "--seed") cfg.seed = static_cast<uint32_t>(std::atoi(next()));
     else if (a == "--threshold") cfg.threshold = static_cast<float>(std::atof(next()));
     else if (a == "--smooth") cfg.smooth = std::atoi(next());
+    else if (a == "--work-radius") cfg.work_radius = std::atoi(next());
     else if (a == "--no-cv") cv_on = false;
+    else if (a == "--stage2") cfg.stage2 = true;
     else if (a == "--dump") dump = next();
     else if (a == "--help") {
       Usage(stdout);
@@ -247,57 +299,78 @@ int main(int argc, char** argv) {
     d.truth.Reset(mk.cols, mk.rows);
     for (int y = 0; y < mk.rows; ++y) std::memcpy(d.truth.row(y), mk.ptr(y), static_cast<size_t>(mk.cols));
     d.region = ValidRegion::Inscribed(d.bgr.cols, d.bgr.rows);
-    SkyFeatureImage fi;
+    SkyWorkImage& work = d.work;
     std::string err;
     const ImageView v{d.bgr.cols, d.bgr.rows, PixelFormat::kBgr8, d.bgr.step[0], d.bgr.data};
-    if (!ComputeSkyFeatures(v, d.region, &fi, &err)) {
+    if (!ComputeWorkFeatures(v, d.region, cfg.work_radius, &work, &err)) {
       std::fprintf(stderr, "sky_train: %s: %s\n", f.c_str(), err.c_str());
       return 1;
     }
-    std::uniform_int_distribution<int> ux(0, d.bgr.cols - 1), uy(0, d.bgr.rows - 1);
-    while (static_cast<int>(d.samples.size()) < samples) {
+    // Labels at the work scale: the share of sky in each work pixel's footprint, >= 0.5.
+    cv::Mat small_mask = mk;
+    if (work.width != mk.cols) cv::resize(mk, small_mask, cv::Size(work.width, work.height), 0, 0, cv::INTER_AREA);
+    const SkyFeatureImage& fi = work.features;
+    std::uniform_int_distribution<int> ux(0, work.width - 1), uy(0, work.height - 1);
+    const int want = std::min<long>(samples, static_cast<long>(work.region.Area()));
+    while (static_cast<int>(d.samples.size()) < want) {
       const int x = ux(rng), y = uy(rng);
-      if (!d.region.Contains(x, y)) continue;
-      Sample s;
+      if (!work.region.Contains(x, y)) continue;
+      Sample s{};
       const size_t idx = static_cast<size_t>(y) * fi.width + x;
-      for (int k = 0; k < F; ++k) s.x[k] = fi.plane(k)[idx];
-      s.y = d.truth.at(x, y) ? 1.0f : 0.0f;
-      s.weight = 1.0f;
+      for (int k = 0; k < F1; ++k) s.x[k] = fi.plane(k)[idx];
+      s.y = small_mask.at<uint8_t>(y, x) >= 128 ? 1.0f : 0.0f;
       d.samples.push_back(s);
+      d.pos.emplace_back(x, y);
     }
     data.push_back(std::move(d));
   }
   std::ostringstream report;
-  report << "skyclf: " << F << " features -> " << cfg.hidden << " ReLU -> logistic; trained by tools/sky_train\n";
+  report << "skyclf: " << F1 << " features -> " << cfg.hidden << " ReLU -> logistic"
+         << (cfg.stage2 ? "; stage 2 (auto-context, stacked on out-of-fold stage-1 maps): " : "")
+         << (cfg.stage2 ? std::to_string(F2) + " inputs -> " + std::to_string(cfg.hidden) + " ReLU -> logistic" : "")
+         << "; trained by tools/sky_train\n";
   report << "command: sky_train --images " << images << " --masks " << masks << " --hidden " << cfg.hidden
          << " --epochs " << cfg.epochs << " --samples " << samples << " --seed " << cfg.seed << " --threshold "
-         << cfg.threshold << " --smooth " << cfg.smooth << "\n";
+         << cfg.threshold << " --smooth " << cfg.smooth << " --work-radius " << cfg.work_radius << (cfg.stage2 ? " --stage2" : "") << "\n";
+  const int ti = ThresholdIndex(cfg.threshold);
+  if (ti < 0) {
+    std::fprintf(stderr, "sky_train: --threshold must be one of 0.35 0.40 ... 0.65\n");
+    return 2;
+  }
   if (cv_on) {
-    double sum = 0;
-    report << "leave-one-image-out IoU (inside the inscribed circle):";
+    std::vector<double> sum(kNumThresholds, 0.0);
+    report << "leave-one-image-out IoU (inside the inscribed circle, threshold " << cfg.threshold << "):";
     for (size_t i = 0; i < data.size(); ++i) {
       std::vector<const Labelled*> train;
       for (size_t j = 0; j < data.size(); ++j)
         if (j != i) train.push_back(&data[j]);
       const SkyClassifierModel m = Train(train, cfg);
-      const double iou = Evaluate(data[i], m, dump);
-      sum += iou;
-      std::printf("held out %-18s IoU %.4f\n", data[i].name.c_str(), iou);
+      const std::vector<double> iou = Evaluate(data[i], m, dump);
+      for (int t = 0; t < kNumThresholds; ++t) sum[t] += iou[t];
+      std::printf("held out %-18s IoU %.4f\n", data[i].name.c_str(), iou[ti]);
       std::fflush(stdout);
       char buf[64];
-      std::snprintf(buf, sizeof(buf), " %s=%.4f", data[i].name.substr(0, 6).c_str(), iou);
+      std::snprintf(buf, sizeof(buf), " %s=%.4f", data[i].name.substr(0, 6).c_str(), iou[ti]);
       report << buf;
     }
-    char buf[64];
-    std::snprintf(buf, sizeof(buf), "\nleave-one-image-out mean IoU %.4f over %zu images", sum / data.size(), data.size());
-    report << buf << "\n";
-    std::printf("LOIO mean IoU %.4f\n", sum / data.size());
+    char buf[96];
+    std::snprintf(buf, sizeof(buf), "\nleave-one-image-out mean IoU %.4f over %zu images", sum[ti] / data.size(),
+                  data.size());
+    report << buf << "\nLOIO mean IoU by threshold:";
+    std::printf("LOIO mean IoU %.4f\nLOIO mean IoU by threshold:", sum[ti] / data.size());
+    for (int t = 0; t < kNumThresholds; ++t) {
+      std::snprintf(buf, sizeof(buf), " %.2f:%.4f", kThresholds[t], sum[t] / data.size());
+      report << buf;
+      std::printf("%s", buf);
+    }
+    report << "\n";
+    std::printf("\n");
   }
   std::vector<const Labelled*> all;
   for (const auto& d : data) all.push_back(&d);
   const SkyClassifierModel m = Train(all, cfg);
   double train_sum = 0;
-  for (const auto& d : data) train_sum += Evaluate(d, m);
+  for (const auto& d : data) train_sum += Evaluate(d, m)[ti];
   std::printf("training-set mean IoU %.4f (optimistic; see LOIO above)\n", train_sum / data.size());
   if (!out.empty()) {
     std::ofstream os(out);

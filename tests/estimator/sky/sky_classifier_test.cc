@@ -11,7 +11,8 @@ TEST(SkyClassifier, ShippedModelIsValid) {
   std::string why;
   const SkyClassifierModel& m = DefaultSkyClassifier();
   EXPECT_TRUE(m.IsValid(&why)) << why;
-  EXPECT_GE(m.hidden, 4);
+  EXPECT_GE(m.stage1.hidden, 4);
+  EXPECT_EQ(m.stage1.inputs, kSkyFeatureCount);
 }
 
 TEST(SkyClassifier, WriteThenParseIsExact) {
@@ -21,15 +22,18 @@ TEST(SkyClassifier, WriteThenParseIsExact) {
   SkyClassifierModel q;
   std::string err;
   ASSERT_TRUE(ParseSkyClassifier(ss, &q, &err)) << err;
-  EXPECT_EQ(q.hidden, m.hidden);
-  EXPECT_EQ(q.w1, m.w1);
-  EXPECT_EQ(q.b1, m.b1);
-  EXPECT_EQ(q.w2, m.w2);
-  EXPECT_EQ(q.b2, m.b2);
-  EXPECT_EQ(q.mean, m.mean);
-  EXPECT_EQ(q.inv_std, m.inv_std);
+  for (auto [a, b] : {std::pair{&q.stage1, &m.stage1}, std::pair{&q.stage2, &m.stage2}}) {
+    EXPECT_EQ(a->hidden, b->hidden);
+    EXPECT_EQ(a->w1, b->w1);
+    EXPECT_EQ(a->b1, b->b1);
+    EXPECT_EQ(a->w2, b->w2);
+    EXPECT_EQ(a->b2, b->b2);
+    EXPECT_EQ(a->mean, b->mean);
+    EXPECT_EQ(a->inv_std, b->inv_std);
+  }
   EXPECT_EQ(q.threshold, m.threshold);
   EXPECT_EQ(q.smooth_kernel, m.smooth_kernel);
+  EXPECT_EQ(q.work_radius, m.work_radius);
 }
 
 TEST(SkyClassifier, ParseErrorsNameTheLine) {
@@ -52,8 +56,13 @@ TEST(SkyClassifier, ParseErrorsNameTheLine) {
   EXPECT_FALSE(parse(t2, &err));
   EXPECT_NE(err.find("m.txt:2: feature 0 is 'BLUE'"), std::string::npos) << err;
   std::string t3 = text;
-  t3.replace(t3.find("b2 "), 3, "b2 nan ");
+  t3.replace(t3.find("\nb2 "), 4, "\nb2 nan ");
   EXPECT_FALSE(parse(t3, &err));
+  std::string t4 = text;
+  const size_t hpos = t4.find("\nhidden ");
+  t4.replace(hpos, t4.find('\n', hpos + 1) - hpos, "\nhidden 0");
+  EXPECT_FALSE(parse(t4, &err));
+  EXPECT_NE(err.find("hidden must be an integer in [1, 256]"), std::string::npos) << err;
 }
 
 }  // namespace
