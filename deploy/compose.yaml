@@ -47,6 +47,9 @@ services:
     volumes:
       - ./config/server.yaml:/etc/skygvins/server.yaml:ro
       - ../proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro
+      - datasets:/data:ro        # estimator.rig_file: the simulated robots' sensor rig
+    depends_on:
+      sim: {condition: service_completed_successfully}
     secrets:
       - skygvins_token
     stop_signal: SIGTERM
@@ -64,14 +67,14 @@ services:
 
   robot-a:
     <<: *image
-    command: [skygvins, replay, --dataset, /data/street02, --robot-id, robot-a, --loop]
+    command: [skygvins, replay, --dataset, /data/street02, --robot-id, robot-a, --loop, --domain, "42", --transport, shm+udp]
     network_mode: service:server
     ipc: service:server
     volumes:
       - datasets:/data:ro
       - ../proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro
     environment:
-      FASTRTPS_DEFAULT_PROFILES_FILE: /etc/skygvins/skygvins_qos.xml
+      FASTRTPS_DEFAULT_PROFILES_FILE: /etc/skygvins/skygvins_qos.xml   # QoS profiles; transports come from the flags
     depends_on:
       sim: {condition: service_completed_successfully}
       server: {condition: service_healthy}
@@ -80,14 +83,14 @@ services:
 
   robot-b:
     <<: *image
-    command: [skygvins, replay, --dataset, /data/street01, --robot-id, robot-b, --loop]
+    command: [skygvins, replay, --dataset, /data/street01, --robot-id, robot-b, --loop, --domain, "42", --transport, shm+udp]
     network_mode: service:server
     ipc: service:server
     volumes:
       - datasets:/data:ro
       - ../proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro
     environment:
-      FASTRTPS_DEFAULT_PROFILES_FILE: /etc/skygvins/skygvins_qos.xml
+      FASTRTPS_DEFAULT_PROFILES_FILE: /etc/skygvins/skygvins_qos.xml   # QoS profiles; transports come from the flags
     depends_on:
       sim: {condition: service_completed_successfully}
       server: {condition: service_healthy}

@@ -18,4 +18,5 @@ robots:
   stale_after_s: 2.0
 estimator:
   mode: skygvins
+  rig_file: /data/street02/dataset.yaml   # sensor rig (extrinsics, cameras) of the simulated robots
 log_level: info

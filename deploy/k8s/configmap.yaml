@@ -23,4 +23,5 @@ data:
       stale_after_s: 2.0
     estimator:
       mode: skygvins
+      rig_file: ""           # the robots' sensor rig (dataset.yaml format); "" = estimator defaults
     log_level: info

@@ -110,6 +110,14 @@ sed -e "s/^\(  host:\).*/\1 127.0.0.1/" -e "s/^\(  port:\).*/\1 $port/" -e "s/^\
 grep -q "port: $port" "$work/server.yaml" && grep -q "host: 127.0.0.1" "$work/server.yaml" || die "could not adapt deploy/config/server.yaml"
 chmod 0644 "$work/server.yaml"
 
+t_sim=$(date +%s)
+if podman run --rm "${run_opts[@]}" --network none -v "$work/data:/data" "$image" \
+     skygvins sim --scenario street02 --seed 7 --duration 40 --out /data/street02 --quiet >"$work/sim.log" 2>&1; then
+  ok "skygvins sim in the image wrote a dataset in $(( $(date +%s) - t_sim )) s"
+else
+  cat "$work/sim.log"; die "skygvins sim in the image"
+fi
+
 # The committed configurations, exactly as compose and Kubernetes mount them, pass the server's
 # own validation (`--check`: every key, ranges, the token file).
 printf '%s\n' "$token" >"$work/k8s-token"; chmod 0444 "$work/k8s-token"
@@ -117,6 +125,7 @@ python3 -c 'import sys, yaml; print(yaml.safe_load(sys.stdin)["data"]["server.ya
   <deploy/k8s/configmap.yaml >"$work/k8s-server.yaml"
 chmod 0644 "$work/k8s-server.yaml"
 if podman run --rm "${run_opts[@]}" --network none -v "$repo/deploy/config/server.yaml:/etc/skygvins/server.yaml:ro" \
+     -v "$work/data:/data:ro" \
      -v "$repo/proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro" -v "$work/token:/run/secrets/skygvins_token:ro" \
      "$image" skygvins-server --config /etc/skygvins/server.yaml --check >"$work/check.log" 2>&1; then
   ok "deploy/config/server.yaml passes skygvins-server --check"
@@ -127,19 +136,11 @@ if podman run --rm "${run_opts[@]}" --network none -v "$work/k8s-server.yaml:/et
   ok "k8s ConfigMap server.yaml passes skygvins-server --check"
 else cat "$work/check.log"; fail "k8s ConfigMap server.yaml rejected by skygvins-server --check"; fi
 
-t_sim=$(date +%s)
-if podman run --rm "${run_opts[@]}" --network none -v "$work/data:/data" "$image" \
-     skygvins sim --scenario street02 --seed 7 --duration 40 --out /data/street02 --quiet >"$work/sim.log" 2>&1; then
-  ok "skygvins sim in the image wrote a dataset in $(( $(date +%s) - t_sim )) s"
-else
-  cat "$work/sim.log"; die "skygvins sim in the image"
-fi
-
 podman run -d --name "$tag-server" "${run_opts[@]}" --network host --ipc shareable --shm-size 256m \
   --read-only --health-interval disable \
   -v "$work/server.yaml:/etc/skygvins/server.yaml:ro" \
   -v "$repo/proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro" \
-  -v "$work/token:/run/secrets/skygvins_token:ro" \
+  -v "$work/token:/run/secrets/skygvins_token:ro" -v "$work/data:/data:ro" \
   "$image" skygvins-server --config /etc/skygvins/server.yaml >/dev/null || die "server container did not start"
 url="http://127.0.0.1:$port"
 ready=0
@@ -155,7 +156,7 @@ code="$(curl -s -o /dev/null -w '%{http_code}' "$url/v1/robots")"
 podman run -d --name "$tag-replay" "${run_opts[@]}" --network host --ipc "container:$tag-server" --read-only \
   -v "$work/data:/data:ro" \
   -v "$repo/proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro" \
-  "$image" skygvins replay --dataset /data/street02 --robot-id robot-a --loop --domain "$domain" >/dev/null \
+  "$image" skygvins replay --dataset /data/street02 --robot-id robot-a --loop --domain "$domain" --transport shm+udp --quiet >/dev/null \
   || die "replay container did not start"
 
 pose=""

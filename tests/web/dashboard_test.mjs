@@ -140,7 +140,13 @@ try {
   // ---- the sky plot against the API, compared at the same epoch
   const tally = (sats) => {
     const t = { LOS: 0, NLOS: 0, OUT_OF_VIEW: 0, UNKNOWN: 0, used: 0 };
-    for (const s of sats) { const v = String(s.verdict || 'UNKNOWN').toUpperCase(); t[v in t ? v : 'UNKNOWN'] += 1; if (s.used) t.used += 1; }
+    for (const s of sats) {
+      let v = String(s.verdict || 'UNKNOWN').toUpperCase();
+      if (!(v in t) || v === 'used') v = 'UNKNOWN';
+      if (v === 'UNKNOWN' && s.in_image === false) v = 'OUT_OF_VIEW';  // the dashboard's documented rule
+      t[v] += 1;
+      if (s.used) t.used += 1;
+    }
     return t;
   };
   let compared = null, maxNlos = 0;

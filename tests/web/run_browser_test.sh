@@ -58,6 +58,8 @@ dds:
   interfaces: [127.0.0.1]
 robots:
   max_robots: 8
+estimator:
+  rig_file: $dataset/dataset.yaml
 log_level: info
 EOF
 
@@ -75,7 +77,7 @@ ids=()
 for i in $(seq 1 "$robots"); do
   id="robot-$i"
   ids+=("$id")
-  "$skygvins" replay --dataset "$dataset" --robot-id "$id" --loop --domain "$domain" >"$out/replay-$id.log" 2>&1 &
+  "$skygvins" replay --dataset "$dataset" --robot-id "$id" --loop --domain "$domain" --transport shm+udp --quiet >"$out/replay-$id.log" 2>&1 &
   pids+=($!)
 done
 # Every robot has a pose before the browser starts (the test itself checks it stays live).

@@ -54,20 +54,24 @@ test('pose: null (non-finite) numbers become null, never NaN', () => {
   assert.equal(p.sigmaH, null);
 });
 
-test('satellites: verdicts kept, unknown verdict strings become UNKNOWN', () => {
+test('satellites: verdicts kept, unknown strings become UNKNOWN, UNKNOWN outside the image is OUT_OF_VIEW', () => {
   const s = parseSatellites({
     robot_id: 'r1', t_ns: 5, mask_valid: false, mask_reason: 'FROZEN', satellites: [
       { sat: 'G05', system: 'GPS', prn: 5, az_deg: 10, el_deg: 45, verdict: 'NLOS', used: false, reason: 'NLOS', detail: 'non-sky pixel', cn0_dbhz: 30, residual_m: null },
       { sat: 'E11', system: 'GALILEO', prn: 11, az_deg: 200, el_deg: 70, verdict: 'LOS', used: true, reason: 'USED', cn0_dbhz: 45, residual_m: 0.5 },
       { sat: 'C01', system: 'BEIDOU', prn: 1, az_deg: 100, el_deg: 5, verdict: 'OUT_OF_VIEW', used: false },
       { sat: 'R02', system: 'GLONASS', prn: 2, az_deg: 1, el_deg: 1, verdict: 'weird', used: false },
+      { sat: 'J03', system: 'QZSS', prn: 3, az_deg: 1, el_deg: 1, verdict: 'UNKNOWN', in_image: false, used: false },
+      { sat: 'J04', system: 'QZSS', prn: 4, az_deg: 1, el_deg: 1, verdict: 'UNKNOWN', in_image: true, used: false },
+      { sat: 'J05', system: 'QZSS', prn: 5, az_deg: 1, el_deg: 1, verdict: 'NLOS', in_image: false, used: false },
     ],
   });
   assert.equal(s.tNs, 5);
   assert.equal(s.maskValid, false);
   assert.equal(s.maskReason, 'FROZEN');
   assert.deepEqual(s.satellites.map((x) => [x.id, x.verdict, x.used]),
-    [['G05', 'NLOS', false], ['E11', 'LOS', true], ['C01', 'OUT_OF_VIEW', false], ['R02', 'UNKNOWN', false]]);
+    [['G05', 'NLOS', false], ['E11', 'LOS', true], ['C01', 'OUT_OF_VIEW', false], ['R02', 'UNKNOWN', false],
+     ['J03', 'OUT_OF_VIEW', false], ['J04', 'UNKNOWN', false], ['J05', 'NLOS', false]]);
   assert.equal(s.satellites[0].residual, null);
 });
 

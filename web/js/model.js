@@ -99,6 +99,9 @@ export function parseSatellites(json) {
     if (id === undefined) id = `${String(system).slice(0, 1) || '?'}${prn !== undefined ? String(prn).padStart(2, '0') : ''}`;
     let verdict = String(first(s, ['verdict', 'visibility']) || 'UNKNOWN').toUpperCase();
     if (!VERDICTS.includes(verdict)) verdict = 'UNKNOWN';
+    // The API's verdicts are LOS/NLOS/UNKNOWN; a satellite it could not judge because it falls
+    // outside the sky image (in_image false) is shown as out of view.
+    if (verdict === 'UNKNOWN' && s.in_image === false) verdict = 'OUT_OF_VIEW';
     return {
       id: String(id),
       system: String(system),
