@@ -11,8 +11,10 @@ ARG BASE_IMAGE=docker.io/library/debian:bookworm-slim
 
 FROM ${BASE_IMAGE} AS build
 ARG JOBS=2
-# Build path: tests/deploy/run.sh sets it to the host checkout's path so that a ccache mounted at
-# /ccache hits the host's cache (ccache hashes absolute paths); any path works.
+# Build path; any path works. A ccache directory may be mounted at /ccache during the build
+# (`podman build -v DIR:/ccache`, as tests/deploy/run.sh does) to make rebuilds fast; without it
+# the cache is simply empty. The compiler is identified by content, so a rebuilt build stage
+# (new file times) still hits.
 ARG SRC_DIR=/src
 ARG TARGETS="skygvins-server skygvins skygvins-cli"
 ENV DEBIAN_FRONTEND=noninteractive
@@ -35,7 +37,7 @@ RUN grep -hv '^\s*#' /tmp/deps/*.txt | sed 's/#.*//; s/\s//g' | grep -v '^$' | s
       && rm -rf /var/lib/apt/lists/*; fi
 WORKDIR ${SRC_DIR}
 COPY . .
-RUN export CCACHE_DIR=/ccache CCACHE_BASEDIR=${SRC_DIR} \
+RUN export CCACHE_DIR=/ccache CCACHE_BASEDIR=${SRC_DIR} CCACHE_COMPILERCHECK=content \
  && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DSKYGVINS_BUILD_TESTS=OFF -DSKYGVINS_BUILD_BENCH=OFF \
  && cmake --build build -j "${JOBS}" --target ${TARGETS} \

@@ -5,8 +5,8 @@
 #   2. validates deploy/compose.yaml (`docker-compose config`) and renders deploy/k8s (kustomize),
 #      checking the manifests carry probes, limits, the token Secret and a non-root user
 #   3. makes a Debian bookworm base image with debootstrap + `podman import` (cached)
-#   4. builds the image with podman (runc, lowered nofile/nproc ulimits; the host's ccache is
-#      mounted so a warm host build makes the image build fast)
+#   4. builds the image with podman (runc, lowered nofile/nproc ulimits; a compiler cache kept
+#      between runs is mounted into the build stage)
 #   5. simulates a dataset inside the image, starts the server container (the committed
 #      deploy/config/server.yaml with only host, port and DDS domain changed: 127.0.0.1, a free
 #      port, a random domain) and a replay container on host networking sharing the server's IPC
@@ -71,12 +71,11 @@ phase "base image"
 "$repo/tests/deploy/make_base_image.sh" "$base_image" || die "base image"
 
 phase "image build"
-build_opts=(--format docker --network host --build-arg BASE_IMAGE="$base_image" --build-arg JOBS=2
-            --build-arg SRC_DIR="$repo")
-ccache_dir="${CCACHE_DIR:-$HOME/.cache/ccache}"
-if command -v ccache >/dev/null && mkdir -p "$ccache_dir" 2>/dev/null; then
-  build_opts+=(-v "$ccache_dir:/ccache")
-fi
+build_opts=(--format docker --network host --build-arg BASE_IMAGE="$base_image" --build-arg JOBS=2)
+# The image build's own compiler cache, kept between runs (the host's ccache cannot be shared:
+# it identifies the compiler by file time, which differs inside the image).
+ccache_dir="${SKYGVINS_IMAGE_CCACHE:-$HOME/.cache/skygvins-image-ccache}"
+mkdir -p "$ccache_dir" && build_opts+=(-v "$ccache_dir:/ccache")
 t_build=$(date +%s)
 if podman build "${run_opts[@]}" "${build_opts[@]}" -f deploy/Dockerfile -t "$image" . >"${TMPDIR:-/tmp}/skygvins-deploy-build.log" 2>&1; then
   ok "image $image built in $(( $(date +%s) - t_build )) s ($(podman image inspect --format '{{.Size}}' "$image" | awk '{printf "%.0f MB", $1/1e6}'))"
