@@ -10,13 +10,6 @@
 ARG BASE_IMAGE=docker.io/library/debian:bookworm-slim
 
 FROM ${BASE_IMAGE} AS build
-ARG JOBS=2
-# Build path; any path works. A ccache directory may be mounted at /ccache during the build
-# (`podman build -v DIR:/ccache`, as tests/deploy/run.sh does) to make rebuilds fast; without it
-# the cache is simply empty. The compiler is identified by content, so a rebuilt build stage
-# (new file times) still hits.
-ARG SRC_DIR=/src
-ARG TARGETS="skygvins-server skygvins skygvins-cli"
 ENV DEBIAN_FRONTEND=noninteractive
 RUN dpkg-query -W -f '${Package}\n' | sort -u > /base-packages.txt
 # Build dependencies in two layers: the heavy, stable core first (a cached layer that survives
@@ -35,10 +28,18 @@ RUN grep -hv '^\s*#' /tmp/deps/*.txt | sed 's/#.*//; s/\s//g' | grep -v '^$' | s
  && if [ -s /tmp/missing-packages.txt ]; then \
       apt-get update && xargs -a /tmp/missing-packages.txt apt-get install -y --no-install-recommends \
       && rm -rf /var/lib/apt/lists/*; fi
+# Build arguments after the package layers, so changing them keeps those layers cached.
+ARG JOBS=2
+# Build path; any path works. A ccache directory may be mounted at /ccache during the build
+# (`podman build -v DIR:/ccache`, as tests/deploy/run.sh does) to make rebuilds fast; without it
+# the cache is simply empty. The compiler is identified by content, so a rebuilt build stage
+# (new file times) still hits.
+ARG SRC_DIR=/src
+ARG TARGETS="skygvins-server skygvins skygvins-cli"
 WORKDIR ${SRC_DIR}
 COPY . .
 RUN export CCACHE_DIR=/ccache CCACHE_BASEDIR=${SRC_DIR} CCACHE_COMPILERCHECK=content \
- && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+ && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DSKYGVINS_BUILD_TESTS=OFF -DSKYGVINS_BUILD_BENCH=OFF \
  && cmake --build build -j "${JOBS}" --target ${TARGETS} \
  && mkdir -p /opt/skygvins/bin /opt/skygvins/lib /opt/skygvins/share/skygvins \
