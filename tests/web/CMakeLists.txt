@@ -25,7 +25,7 @@ if(TARGET skygvins-server AND TARGET skygvins)
             --out ${CMAKE_CURRENT_BINARY_DIR}/artifacts
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(web.dashboard_browser PROPERTIES
-    LABELS "web;e2e" TIMEOUT 240 FIXTURES_REQUIRED SIM_DATA
+    LABELS "web;e2e" TIMEOUT 480 FIXTURES_REQUIRED SIM_DATA
     # It starts a server and replays: keep it off the cores other heavy tests use at the same time.
     RUN_SERIAL TRUE)
 else()

@@ -58,6 +58,8 @@ dds:
   interfaces: [127.0.0.1]
 robots:
   max_robots: 8
+ingest:
+  reorder_window_s: 0.5   # sky images (1.3 MB) arrive later than the small streams
 estimator:
   rig_file: $dataset/dataset.yaml
 log_level: info
@@ -67,7 +69,7 @@ EOF
 pids+=($!)
 url="http://127.0.0.1:$port"
 for _ in $(seq 1 100); do
-  curl -fsS -o /dev/null --max-time 1 "$url/readyz" && break
+  curl -fs -o /dev/null --max-time 1 "$url/readyz" && break
   kill -0 "${pids[0]}" 2>/dev/null || { cat "$out/server.log"; echo "run_browser_test: server exited" >&2; exit 1; }
   sleep 0.2
 done
@@ -83,7 +85,7 @@ done
 # Every robot has a pose before the browser starts (the test itself checks it stays live).
 for id in "${ids[@]}"; do
   for _ in $(seq 1 150); do
-    curl -fsS -o /dev/null --max-time 1 -H "Authorization: Bearer $(cat "$work/token")" "$url/v1/robots/$id/pose" && break
+    curl -fs -o /dev/null --max-time 1 -H "Authorization: Bearer $(cat "$work/token")" "$url/v1/robots/$id/pose" && break
     sleep 0.2
   done
 done

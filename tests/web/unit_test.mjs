@@ -56,7 +56,7 @@ test('pose: null (non-finite) numbers become null, never NaN', () => {
 
 test('satellites: verdicts kept, unknown strings become UNKNOWN, UNKNOWN outside the image is OUT_OF_VIEW', () => {
   const s = parseSatellites({
-    robot_id: 'r1', t_ns: 5, mask_valid: false, mask_reason: 'FROZEN', satellites: [
+    robot_id: 'r1', t_ns: 5, mask_valid: true, mask_reason: '', satellites: [
       { sat: 'G05', system: 'GPS', prn: 5, az_deg: 10, el_deg: 45, verdict: 'NLOS', used: false, reason: 'NLOS', detail: 'non-sky pixel', cn0_dbhz: 30, residual_m: null },
       { sat: 'E11', system: 'GALILEO', prn: 11, az_deg: 200, el_deg: 70, verdict: 'LOS', used: true, reason: 'USED', cn0_dbhz: 45, residual_m: 0.5 },
       { sat: 'C01', system: 'BEIDOU', prn: 1, az_deg: 100, el_deg: 5, verdict: 'OUT_OF_VIEW', used: false },
@@ -67,8 +67,13 @@ test('satellites: verdicts kept, unknown strings become UNKNOWN, UNKNOWN outside
     ],
   });
   assert.equal(s.tNs, 5);
-  assert.equal(s.maskValid, false);
-  assert.equal(s.maskReason, 'FROZEN');
+  assert.equal(s.maskValid, true);
+  // Without a sky mask nothing is judged: UNKNOWN stays UNKNOWN even outside the image.
+  const noMask = parseSatellites({ t_ns: 6, mask_valid: false, mask_reason: 'NO_SKY_IMAGE', satellites: [
+    { sat: 'J03', az_deg: 1, el_deg: 1, verdict: 'UNKNOWN', in_image: false, used: true }] });
+  assert.equal(noMask.maskValid, false);
+  assert.equal(noMask.maskReason, 'NO_SKY_IMAGE');
+  assert.equal(noMask.satellites[0].verdict, 'UNKNOWN');
   assert.deepEqual(s.satellites.map((x) => [x.id, x.verdict, x.used]),
     [['G05', 'NLOS', false], ['E11', 'LOS', true], ['C01', 'OUT_OF_VIEW', false], ['R02', 'UNKNOWN', false],
      ['J03', 'OUT_OF_VIEW', false], ['J04', 'UNKNOWN', false], ['J05', 'NLOS', false]]);

@@ -185,11 +185,19 @@ function onRobotHealth(r) {
     const tr = document.createElement('tr');
     tr.dataset.component = c.name;
     const vals = Array.isArray(c.values) ? c.values.map((v) => [v.key || v.name, v.value]) : Object.entries(c.values || {});
-    const cells = [c.name, null, c.message || '', vals.map(([k, v]) => `${k}=${typeof v === 'number' ? +v.toPrecision(4) : v}`).join('  ')];
+    const cells = [c.name, null, c.message || '', null];
     cells.forEach((t, i) => {
       const td = document.createElement('td');
-      if (i === 1) td.appendChild(levelBadge(c.level)); else td.textContent = t;
-      if (i === 3) td.className = 'values';
+      if (i === 1) td.appendChild(levelBadge(c.level));
+      else if (i === 3) {
+        td.className = 'values';
+        for (const [k, v] of vals) {
+          const kv = document.createElement('span');
+          kv.className = 'kv';
+          kv.textContent = `${k}=${typeof v === 'number' ? +v.toPrecision(4) : v === null ? '—' : v}`;
+          td.appendChild(kv);
+        }
+      } else td.textContent = t;
       tr.appendChild(td);
     });
     return tr;

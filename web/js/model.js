@@ -92,6 +92,7 @@ function horizontalSigma(p) {
 
 export function parseSatellites(json) {
   const list = Array.isArray(json) ? json : first(json, ['satellites', 'items']) || [];
+  const maskValid = !Array.isArray(json) && json.mask_valid === true;
   const sats = list.map((s) => {
     const system = first(s, ['system', 'constellation', 'sys']) || '';
     const prn = first(s, ['prn', 'svid', 'sv']);
@@ -99,9 +100,10 @@ export function parseSatellites(json) {
     if (id === undefined) id = `${String(system).slice(0, 1) || '?'}${prn !== undefined ? String(prn).padStart(2, '0') : ''}`;
     let verdict = String(first(s, ['verdict', 'visibility']) || 'UNKNOWN').toUpperCase();
     if (!VERDICTS.includes(verdict)) verdict = 'UNKNOWN';
-    // The API's verdicts are LOS/NLOS/UNKNOWN; a satellite it could not judge because it falls
-    // outside the sky image (in_image false) is shown as out of view.
-    if (verdict === 'UNKNOWN' && s.in_image === false) verdict = 'OUT_OF_VIEW';
+    // The API's verdicts are LOS/NLOS/UNKNOWN. With a valid sky mask, a satellite left UNKNOWN
+    // because it falls outside the sky image (in_image false) is shown as out of view; without
+    // a mask every verdict is UNKNOWN for want of an image, whatever in_image says.
+    if (verdict === 'UNKNOWN' && s.in_image === false && maskValid) verdict = 'OUT_OF_VIEW';
     return {
       id: String(id),
       system: String(system),
