@@ -5,8 +5,8 @@
 #   2. validates deploy/compose.yaml (`docker-compose config`) and renders deploy/k8s (kustomize),
 #      checking the manifests carry probes, limits, the token Secret and a non-root user
 #   3. makes a Debian bookworm base image with debootstrap + `podman import` (cached)
-#   4. builds the image with podman (runc, lowered nofile/nproc ulimits; the host's ccache is
-#      mounted so a warm host build makes the image build fast)
+#   4. builds the image with podman (runc, lowered nofile/nproc ulimits; a compiler cache kept
+#      between runs is mounted into the build stage)
 #   5. simulates a dataset inside the image, starts the server container (the committed
 #      deploy/config/server.yaml with only host, port and DDS domain changed: 127.0.0.1, a free
 #      port, a random domain) and a replay container on host networking sharing the server's IPC
@@ -71,12 +71,11 @@ phase "base image"
 "$repo/tests/deploy/make_base_image.sh" "$base_image" || die "base image"
 
 phase "image build"
-build_opts=(--format docker --network host --build-arg BASE_IMAGE="$base_image" --build-arg JOBS=2
-            --build-arg SRC_DIR="$repo")
-ccache_dir="${CCACHE_DIR:-$HOME/.cache/ccache}"
-if command -v ccache >/dev/null && mkdir -p "$ccache_dir" 2>/dev/null; then
-  build_opts+=(-v "$ccache_dir:/ccache")
-fi
+build_opts=(--format docker --network host --build-arg BASE_IMAGE="$base_image" --build-arg JOBS=2)
+# The image build's own compiler cache, kept between runs (the host's ccache cannot be shared:
+# it identifies the compiler by file time, which differs inside the image).
+ccache_dir="${SKYGVINS_IMAGE_CCACHE:-$HOME/.cache/skygvins-image-ccache}"
+mkdir -p "$ccache_dir" && build_opts+=(-v "$ccache_dir:/ccache")
 t_build=$(date +%s)
 if podman build "${run_opts[@]}" "${build_opts[@]}" -f deploy/Dockerfile -t "$image" . >"${TMPDIR:-/tmp}/skygvins-deploy-build.log" 2>&1; then
   ok "image $image built in $(( $(date +%s) - t_build )) s ($(podman image inspect --format '{{.Size}}' "$image" | awk '{printf "%.0f MB", $1/1e6}'))"
@@ -110,6 +109,14 @@ sed -e "s/^\(  host:\).*/\1 127.0.0.1/" -e "s/^\(  port:\).*/\1 $port/" -e "s/^\
 grep -q "port: $port" "$work/server.yaml" && grep -q "host: 127.0.0.1" "$work/server.yaml" || die "could not adapt deploy/config/server.yaml"
 chmod 0644 "$work/server.yaml"
 
+t_sim=$(date +%s)
+if podman run --rm "${run_opts[@]}" --network none -v "$work/data:/data" "$image" \
+     skygvins sim --scenario street02 --seed 7 --duration 40 --out /data/street02 --quiet >"$work/sim.log" 2>&1; then
+  ok "skygvins sim in the image wrote a dataset in $(( $(date +%s) - t_sim )) s"
+else
+  cat "$work/sim.log"; die "skygvins sim in the image"
+fi
+
 # The committed configurations, exactly as compose and Kubernetes mount them, pass the server's
 # own validation (`--check`: every key, ranges, the token file).
 printf '%s\n' "$token" >"$work/k8s-token"; chmod 0444 "$work/k8s-token"
@@ -117,6 +124,7 @@ python3 -c 'import sys, yaml; print(yaml.safe_load(sys.stdin)["data"]["server.ya
   <deploy/k8s/configmap.yaml >"$work/k8s-server.yaml"
 chmod 0644 "$work/k8s-server.yaml"
 if podman run --rm "${run_opts[@]}" --network none -v "$repo/deploy/config/server.yaml:/etc/skygvins/server.yaml:ro" \
+     -v "$work/data:/data:ro" \
      -v "$repo/proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro" -v "$work/token:/run/secrets/skygvins_token:ro" \
      "$image" skygvins-server --config /etc/skygvins/server.yaml --check >"$work/check.log" 2>&1; then
   ok "deploy/config/server.yaml passes skygvins-server --check"
@@ -127,19 +135,11 @@ if podman run --rm "${run_opts[@]}" --network none -v "$work/k8s-server.yaml:/et
   ok "k8s ConfigMap server.yaml passes skygvins-server --check"
 else cat "$work/check.log"; fail "k8s ConfigMap server.yaml rejected by skygvins-server --check"; fi
 
-t_sim=$(date +%s)
-if podman run --rm "${run_opts[@]}" --network none -v "$work/data:/data" "$image" \
-     skygvins sim --scenario street02 --seed 7 --duration 40 --out /data/street02 --quiet >"$work/sim.log" 2>&1; then
-  ok "skygvins sim in the image wrote a dataset in $(( $(date +%s) - t_sim )) s"
-else
-  cat "$work/sim.log"; die "skygvins sim in the image"
-fi
-
 podman run -d --name "$tag-server" "${run_opts[@]}" --network host --ipc shareable --shm-size 256m \
   --read-only --health-interval disable \
   -v "$work/server.yaml:/etc/skygvins/server.yaml:ro" \
   -v "$repo/proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro" \
-  -v "$work/token:/run/secrets/skygvins_token:ro" \
+  -v "$work/token:/run/secrets/skygvins_token:ro" -v "$work/data:/data:ro" \
   "$image" skygvins-server --config /etc/skygvins/server.yaml >/dev/null || die "server container did not start"
 url="http://127.0.0.1:$port"
 ready=0
@@ -155,7 +155,7 @@ code="$(curl -s -o /dev/null -w '%{http_code}' "$url/v1/robots")"
 podman run -d --name "$tag-replay" "${run_opts[@]}" --network host --ipc "container:$tag-server" --read-only \
   -v "$work/data:/data:ro" \
   -v "$repo/proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro" \
-  "$image" skygvins replay --dataset /data/street02 --robot-id robot-a --loop --domain "$domain" >/dev/null \
+  "$image" skygvins replay --dataset /data/street02 --robot-id robot-a --loop --domain "$domain" --transport shm+udp --quiet >/dev/null \
   || die "replay container did not start"
 
 pose=""
