@@ -75,6 +75,10 @@ struct Estimator::Impl {
   std::string gnss_wait_reason = "no GNSS epoch received yet";
   GnssEpochResult last_epoch;
   bool fault_unresolved = false;
+  // Without VIO: yaw of the IMU attitude frame in ENU from the Doppler velocity heading, assuming a
+  // ground vehicle moving along its body x axis (non-holonomic; the dataset body frame is FLU).
+  bool heading_ok = false;
+  double psi_heading = 0.0;
 
   EstimatorSnapshot snap;
   std::vector<PoseEstimate> new_poses;
@@ -162,8 +166,8 @@ struct Estimator::Impl {
   }
 
   std::optional<SkyGate::Attitude> SkyAttitudeEnu() const {
-    // Without VIO there is no yaw between the IMU world frame and ENU: unknown.
-    return std::nullopt;
+    if (!heading_ok || !has_anchor || !attitude.ready()) return std::nullopt;
+    return SkyGate::Attitude{anchor_ecef, psi_heading, attitude.q_w_b()};
   }
 
   void OnGnss(const gnss::ObsEpoch& epoch, TimeNs t) {
@@ -203,6 +207,13 @@ struct Estimator::Impl {
       if (r.has_velocity) {
         fix_v_enu = R_enu_ecef * r.v_ecef;
         fix_cov_v = R_enu_ecef * r.cov_v_ecef * R_enu_ecef.transpose();
+        if (attitude.ready() && fix_v_enu.head<2>().norm() > 0.5) {
+          const Eigen::Vector3d x_w = attitude.q_w_b() * Eigen::Vector3d::UnitX();
+          const double psi_new = std::atan2(fix_v_enu.y(), fix_v_enu.x()) - std::atan2(x_w.y(), x_w.x());
+          psi_heading = heading_ok ? psi_heading + 0.3 * std::remainder(psi_new - psi_heading, 2.0 * kPi)
+                                   : std::remainder(psi_new, 2.0 * kPi);
+          heading_ok = true;
+        }
       }
       gnss_wait_reason.clear();
     }
@@ -241,7 +252,9 @@ struct Estimator::Impl {
       p.p_w = p.p_enu;
       p.v_w = p.v_enu;
       p.cov_p_w = p.cov_p_enu;
-      p.q_enu_b = p.q_w_b;
+      p.q_enu_b = heading_ok ? Eigen::Quaterniond(Eigen::AngleAxisd(psi_heading, Eigen::Vector3d::UnitZ())) * p.q_w_b
+                             : p.q_w_b;
+      p.yaw_offset_rad = heading_ok ? psi_heading : 0.0;
       p.p_ecef = anchor_ecef + R_enu_ecef.transpose() * p.p_enu;
       p.lla = EcefToLla(p.p_ecef);
     }
