@@ -130,13 +130,11 @@ size_t EphemerisStore::NumGlonass() const {
   return n;
 }
 const std::vector<KeplerEphemeris>& EphemerisStore::Kepler(const SatId& sat) const {
-  static const std::vector<KeplerEphemeris> kEmpty;
   const int i = Index(sat);
-  return i < 0 ? kEmpty : kepler_[i];
+  return i < 0 ? no_kepler_ : kepler_[i];
 }
 const std::vector<GlonassEphemeris>& EphemerisStore::Glonass(int prn) const {
-  static const std::vector<GlonassEphemeris> kEmpty;
-  return (prn < 1 || prn >= kMaxPrn) ? kEmpty : glonass_[prn];
+  return (prn < 1 || prn >= kMaxPrn) ? no_glonass_ : glonass_[prn];
 }
 std::vector<KeplerEphemeris> EphemerisStore::AllKepler() const {
   std::vector<KeplerEphemeris> out;

@@ -102,6 +102,8 @@ class EphemerisStore {
   static constexpr int kMaxPrn = 64;
   std::vector<std::vector<KeplerEphemeris>> kepler_ = std::vector<std::vector<KeplerEphemeris>>(6 * kMaxPrn);
   std::vector<std::vector<GlonassEphemeris>> glonass_ = std::vector<std::vector<GlonassEphemeris>>(kMaxPrn);
+  std::vector<KeplerEphemeris> no_kepler_;    // returned for ids that cannot be stored
+  std::vector<GlonassEphemeris> no_glonass_;
 };
 
 }  // namespace skygvins::gnss

@@ -115,7 +115,8 @@ class NavParser {
     Record r;
     r.first_line = src_.line_no();
     const bool v3 = version_ >= 3.0;
-    size_t c0 = 0, v0 = 0, vstep = 19, orbit_col = 3;
+    size_t c0 = 0, orbit_col = 3;
+    constexpr size_t vstep = 19;
     if (v3) {
       r.sys = line[0];
       if (std::string("GRECJSI").find(r.sys) == std::string::npos)
@@ -141,7 +142,6 @@ class NavParser {
       r.toc.second = NumRequired(src_, line, 17, 5, "toc.second");
       c0 = 22;
     }
-    (void)v0;
     if (r.prn < 1) src_.Fail("satellite.prn", "PRN must be positive");
     if (r.toc.month < 1 || r.toc.month > 12 || r.toc.day < 1 || r.toc.day > 31 || r.toc.hour > 23 || r.toc.hour < 0 ||
         r.toc.minute > 59 || r.toc.minute < 0 || r.toc.second < 0 || r.toc.second >= 61)

@@ -109,7 +109,7 @@ struct RinexObsReader::Impl {
   void ParseHeader();
   bool ParseEpoch(ObsEpoch* epoch);
   void ParseSatValues(const SlotMap& m, std::string_view l, size_t first_col, size_t first_slot, size_t count,
-                      SatObs* sat, const char* sys_field);
+                      SatObs* sat);
 };
 
 RinexObsReader::RinexObsReader(std::istream& in, std::string source_name)
@@ -123,7 +123,6 @@ void RinexObsReader::Impl::ParseHeader() {
   char pending_sys = 0;
   int pending_count = 0;
   int v2_count = 0;
-  int glo_count = 0;
   while (src.Get(&line)) {
     const std::string label = Trim(Cols(line, 60, 20));
     if (first) {
@@ -192,8 +191,7 @@ void RinexObsReader::Impl::ParseHeader() {
       h.first_obs = GnssTime::FromCalendar(h.time_system, c);
       h.has_first_obs = true;
     } else if (label == "GLONASS SLOT / FRQ #") {
-      const std::string cnt = Trim(Cols(line, 0, 3));
-      if (!cnt.empty()) glo_count = IntRequired(src, line, 0, 3, "GLONASS SLOT / FRQ #.count");
+      if (!Trim(Cols(line, 0, 3)).empty()) IntRequired(src, line, 0, 3, "GLONASS SLOT / FRQ #.count");
       for (int i = 0; i < 8; ++i) {
         const std::string sat = Trim(Cols(line, 4 + 7 * i, 3));
         if (sat.empty()) break;
@@ -203,7 +201,6 @@ void RinexObsReader::Impl::ParseHeader() {
         if (k < -7 || k > 13) src.Fail("GLONASS SLOT / FRQ #.frequency", "out of range: " + std::to_string(k));
         h.glonass_freq_channel[id->prn] = k;
       }
-      (void)glo_count;
     } else if (label == "LEAP SECONDS") {
       h.leap_seconds = IntRequired(src, line, 0, 6, "LEAP SECONDS");
     }
@@ -236,7 +233,7 @@ bool RinexObsReader::ReadHeader(ReadError* err) {
 }
 
 void RinexObsReader::Impl::ParseSatValues(const SlotMap& m, std::string_view l, size_t first_col, size_t first_slot,
-                                          size_t count, SatObs* sat, const char* /*sys_field*/) {
+                                          size_t count, SatObs* sat) {
   for (size_t k = 0; k < count; ++k) {
     const size_t si = first_slot + k;
     if (si >= m.slots.size()) break;
@@ -331,7 +328,7 @@ bool RinexObsReader::Impl::ParseEpoch(ObsEpoch* epoch) {
           so.signals[k].band = it->second.signals[k].first;
           so.signals[k].attr = it->second.signals[k].second;
         }
-        ParseSatValues(it->second, line, 3, 0, it->second.slots.size(), &so, "");
+        ParseSatValues(it->second, line, 3, 0, it->second.slots.size(), &so);
         e.sats.push_back(std::move(so));
       }
     } else {
@@ -364,7 +361,7 @@ bool RinexObsReader::Impl::ParseEpoch(ObsEpoch* epoch) {
         for (size_t j = 0; j < nlines; ++j) {
           if (!src.Get(&line))
             src.Fail("epoch", "truncated: observations of " + id.ToString() + " end early");
-          ParseSatValues(m, line, 0, 5 * j, 5, &so, "");
+          ParseSatValues(m, line, 0, 5 * j, 5, &so);
         }
         e.sats.push_back(std::move(so));
       }

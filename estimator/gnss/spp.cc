@@ -40,6 +40,16 @@ const char* SppStatusName(SppStatus s) {
   return "?";
 }
 
+const char* IonoSourceName(IonoSource s) {
+  switch (s) {
+    case IonoSource::kOff: return "OFF";
+    case IonoSource::kGpsBroadcast: return "GPS_BROADCAST";
+    case IonoSource::kBeidouBroadcast: return "BEIDOU_BROADCAST";
+    case IonoSource::kDefault: return "DEFAULT";
+  }
+  return "?";
+}
+
 bool SppOptions::Validate(std::string* error) const {
   auto fail = [&](const char* key, const char* what) {
     if (error) *error = std::string(key) + ": " + what;
@@ -444,6 +454,10 @@ SppSolution SolveSpp(const ObsEpoch& epoch, const EphemerisStore& nav, const Spp
 
   const KlobucharParams klob =
       nav.iono_gps.valid ? nav.iono_gps : (nav.iono_beidou.valid ? nav.iono_beidou : DefaultKlobuchar());
+  sol.iono_source = !o.iono                 ? IonoSource::kOff
+                    : nav.iono_gps.valid    ? IonoSource::kGpsBroadcast
+                    : nav.iono_beidou.valid ? IonoSource::kBeidouBroadcast
+                                            : IonoSource::kDefault;
   const Eigen::Vector3d p0 = p_init && p_init->allFinite() ? *p_init : Eigen::Vector3d::Zero();
   Estimate best = Solve(cands, o, klob, epoch.time, p0);
   // Leave-one-out FDE.
@@ -497,10 +511,10 @@ SppSolution SolveSpp(const ObsEpoch& epoch, const EphemerisStore& nav, const Spp
       ss.reason = SatReason::kUsed;
       ss.residual_m = w.res;
       ss.sigma_m = std::sqrt(w.var);
-    } else if (w.low_el) {
-      ss.reason = SatReason::kLowElevation;
     } else {
-      ss.reason = SatReason::kLowElevation;  // only the mask removes an active candidate
+      // An active candidate that is not used was removed by the elevation mask (w.low_el), or the
+      // solve stopped early (too few satellites) before reaching it; in both cases its elevation decides.
+      ss.reason = SatReason::kLowElevation;
     }
   }
   if (o.velocity && best.status == SppStatus::kOk) Velocity(cands, best, &sol);

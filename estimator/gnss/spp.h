@@ -50,6 +50,10 @@ enum class SppStatus : uint8_t {
 };
 const char* SppStatusName(SppStatus s);
 
+// Which Klobuchar coefficients were applied (kDefault: none broadcast, DefaultKlobuchar() used).
+enum class IonoSource : uint8_t { kOff, kGpsBroadcast, kBeidouBroadcast, kDefault };
+const char* IonoSourceName(IonoSource s);
+
 enum class WeightModel : uint8_t {
   kRtklib,        // var = EFACT^2 (0.3^2 + 0.3^2 / sin el) + URA^2 + (0.5 I)^2 + (0.3/(sin el + 0.1))^2 + 0.3^2
   kElevationCn0,  // var = (0.5^2 / sin^2 el) * 10^((45 - C/N0)/10) (C/N0 term only when reported) + model terms
@@ -102,6 +106,7 @@ struct SppSolution {
   double chi2 = kNaN, chi2_threshold = kNaN;
   int num_used = 0;
   int iterations = 0;
+  IonoSource iono_source = IonoSource::kOff;
   std::vector<SatSolution> sats;  // one per satellite of the epoch, in epoch order
 
   int CountReason(SatReason r) const;

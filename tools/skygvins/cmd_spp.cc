@@ -23,8 +23,9 @@ using namespace skygvins::gnss;
 void Usage(FILE* f) {
   std::fprintf(f,
                "usage: skygvins spp --obs FILE --nav FILE [--nav FILE...] [--systems GREC] [--elevation-mask DEG]\n"
-               "                    [--no-iono] [--no-tropo] [--weight rtklib|cn0|eq5] [--no-fde]\n"
-               "                    [--ref X,Y,Z] [--out FILE.csv]\n"
+               "                    [--no-iono] [--no-tropo] [--tropo-mapping niell|cosz] [--weight rtklib|cn0|eq5]\n"
+               "                    [--no-fde]"
+               " [--ref X,Y,Z] [--out FILE.csv]\n"
                "One CSV row per epoch (stdout unless --out); summary on stderr. Errors are measured against\n"
                "--ref or the observation header's APPROX POSITION XYZ.\n");
 }
@@ -97,6 +98,16 @@ int ParseArgs(int argc, char** argv, Args* a) {
       else if (w == "eq5") a->opt.weight = WeightModel::kPaperEq5;
       else {
         std::fprintf(stderr, "skygvins spp: --weight: unknown model '%s' (rtklib, cn0, eq5)\n", v);
+        return 2;
+      }
+    } else if (k == "--tropo-mapping") {
+      const char* v = value("--tropo-mapping");
+      if (!v) return 2;
+      const std::string m = v;
+      if (m == "niell") a->opt.tropo_mapping = TropoMapping::kNiell;
+      else if (m == "cosz") a->opt.tropo_mapping = TropoMapping::kCosZenith;
+      else {
+        std::fprintf(stderr, "skygvins spp: --tropo-mapping: unknown mapping '%s' (niell, cosz)\n", v);
         return 2;
       }
     } else if (k == "--ref") {
@@ -184,6 +195,7 @@ int Run(int argc, char** argv) {
   double sum2 = 0.0, max3d = 0.0;
   Eigen::Vector3d sum_enu = Eigen::Vector3d::Zero();
   std::map<std::string, long> reasons;
+  IonoSource iono_source = IonoSource::kOff;
   Eigen::Vector3d prev = Eigen::Vector3d::Zero();
   bool have_prev = false;
   ObsEpoch e;
@@ -191,6 +203,7 @@ int Run(int argc, char** argv) {
   while (reader.Next(&e, &err)) {
     ++n_epochs;
     const SppSolution s = SolveSpp(e, store, a.opt, have_prev ? &prev : nullptr);
+    iono_source = s.iono_source;
     excluded.clear();
     for (const SatSolution& ss : s.sats) {
       if (ss.reason == SatReason::kUsed) continue;
@@ -235,8 +248,10 @@ int Run(int argc, char** argv) {
     std::fprintf(stderr, "skygvins spp: %s\n", err.ToString().c_str());
     return 1;
   }
-  std::fprintf(stderr, "spp: %d epochs, %d solved, %.1f satellites/epoch\n", n_epochs, n_valid,
-               n_valid ? static_cast<double>(n_sats) / n_valid : 0.0);
+  std::fprintf(stderr, "spp: %d epochs, %d solved, %.1f satellites/epoch, ionosphere %s\n", n_epochs, n_valid,
+               n_valid ? static_cast<double>(n_sats) / n_valid : 0.0, IonoSourceName(iono_source));
+  if (iono_source == IonoSource::kDefault)
+    std::fprintf(stderr, "spp: WARNING no Klobuchar coefficients in the navigation files: RTKLIB's default set used\n");
   if (a.has_ref && n_valid > 0) {
     const Eigen::Vector3d m = sum_enu / n_valid;
     std::fprintf(stderr, "spp: error vs reference: mean E/N/U %.2f / %.2f / %.2f m, 3D RMS %.3f m, 3D max %.3f m\n",

@@ -166,5 +166,62 @@ TEST(RinexWriter, Rnx2rtkpReadsWrittenFiles) {
   }
 }
 
+// Multi-GNSS: the first 20 ESBC epochs and the full mixed navigation file, written by us and read by
+// rnx2rtkp with G+R+E+C, give the same solutions as the original files (the simulator writes such files).
+TEST(RinexWriter, Rnx2rtkpReadsWrittenMixedFiles) {
+  const std::string obs = testing::RinexDir() + "/" + testing::kEsbcObs;
+  const std::string nav = testing::RinexDir() + "/" + testing::kEsbcNav;
+  SKYGVINS_REQUIRE_FILE(obs);
+  if (std::system("command -v rnx2rtkp >/dev/null 2>&1") != 0) GTEST_SKIP() << "rnx2rtkp not installed";
+  const std::filesystem::path dir = std::filesystem::path(SKYGVINS_BINARY_DIR) / "gnss_writer_test";
+  std::filesystem::create_directories(dir);
+  {
+    std::ifstream fo(obs), fn(nav);
+    RinexObsHeader h;
+    std::vector<ObsEpoch> epochs;
+    EphemerisStore store;
+    ReadError err;
+    ASSERT_TRUE(ReadRinexObs(fo, obs, &h, &epochs, &err)) << err.ToString();
+    ASSERT_TRUE(ReadRinexNav(fn, nav, &store, &err)) << err.ToString();
+    epochs.resize(20);
+    std::ofstream wo(dir / "wm.obs"), wt(dir / "trim.obs"), wn(dir / "wm.nav");
+    // Reference: the original types, trimmed to the same 20 epochs by our writer with the header's type
+    // order (Septentrio order kept), and ours with ObsTypesFromEpochs (C L D S per signal).
+    WriteRinexObsHeader(wt, h);
+    for (const ObsEpoch& e : epochs) WriteRinexObsEpoch(wt, h, e);
+    h.obs_types = ObsTypesFromEpochs(epochs);
+    WriteRinexObsHeader(wo, h);
+    for (const ObsEpoch& e : epochs) WriteRinexObsEpoch(wo, h, e);
+    WriteRinexNav(wn, store);
+  }
+  const std::string conf = (dir / "spp_mixed.conf").string();
+  {
+    std::ofstream c(conf);
+    c << "pos1-posmode=single\npos1-elmask=10\npos1-ionoopt=brdc\npos1-tropopt=saas\npos1-navsys=45\n";
+  }
+  const std::string a = (dir / "mixed_orig.pos").string(), b = (dir / "mixed_written.pos").string();
+  ASSERT_EQ(std::system(("rnx2rtkp -k " + conf + " -o " + a + " " + (dir / "trim.obs").string() + " " + nav +
+                         " 2>/dev/null").c_str()), 0);
+  ASSERT_EQ(std::system(("rnx2rtkp -k " + conf + " -o " + b + " " + (dir / "wm.obs").string() + " " +
+                         (dir / "wm.nav").string() + " 2>/dev/null").c_str()), 0);
+  const auto la = PosLines(a), lb = PosLines(b);
+  ASSERT_EQ(la.size(), 20u);
+  ASSERT_EQ(lb.size(), 20u);
+  for (size_t i = 0; i < la.size(); ++i) {
+    std::istringstream sa(la[i]), sb(lb[i]);
+    std::string da, ta, db, tb;
+    double lat_a, lon_a, h_a, lat_b, lon_b, h_b;
+    int q_a, q_b, ns_a, ns_b;
+    sa >> da >> ta >> lat_a >> lon_a >> h_a >> q_a >> ns_a;
+    sb >> db >> tb >> lat_b >> lon_b >> h_b >> q_b >> ns_b;
+    EXPECT_EQ(ta, tb);
+    EXPECT_EQ(ns_a, ns_b) << "satellites used at " << ta;
+    EXPECT_GE(ns_a, 29);
+    EXPECT_NEAR(lat_a, lat_b, 1e-8);
+    EXPECT_NEAR(lon_a, lon_b, 1e-8);
+    EXPECT_NEAR(h_a, h_b, 1e-3);
+  }
+}
+
 }  // namespace
 }  // namespace skygvins::gnss

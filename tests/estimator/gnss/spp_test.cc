@@ -70,6 +70,7 @@ TEST_F(SppEsbc, AllSystemsTenDegreeMaskMeetsIssueFloor) {
     EXPECT_TRUE(std::isfinite(sol.clock_bias_m[0]) && std::isfinite(sol.clock_bias_m[1]) &&
                 std::isfinite(sol.clock_bias_m[2]) && std::isfinite(sol.clock_bias_m[3]));
   }
+  EXPECT_EQ(s.solutions[0].iono_source, IonoSource::kGpsBroadcast);
   RecordProperty("rms3d_m", std::to_string(s.rms3d));
   std::printf("ESBC GREC: 3D RMS %.3f m, max %.3f m\n", s.rms3d, s.max3d);
 }
@@ -236,6 +237,9 @@ TEST_F(SppEsbc, ReasonsForBadInput) {
   ObsEpoch late = data_->epochs[0];
   late.time = late.time + 3 * 86400.0;
   const SppSolution st = SolveSpp(late, data_->nav, o);
+  EphemerisStore no_iono = rebuilt;
+  no_iono.iono_gps.valid = false;
+  EXPECT_EQ(SolveSpp(data_->epochs[0], no_iono, o).iono_source, IonoSource::kDefault);
   EXPECT_EQ(st.status, SppStatus::kTooFewSatellites);
   EXPECT_GT(st.CountReason(SatReason::kStaleEphemeris), 30);
 }
