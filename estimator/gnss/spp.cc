@@ -462,7 +462,7 @@ SppSolution SolveSpp(const ObsEpoch& epoch, const EphemerisStore& nav, const Spp
   Estimate best = Solve(cands, o, klob, epoch.time, p0);
   // Leave-one-out FDE.
   int exclusions = 0;
-  while (o.fde && (best.status == SppStatus::kChiSquareFailed || best.status == SppStatus::kGdopTooHigh) &&
+  while (o.fde && best.status == SppStatus::kChiSquareFailed &&
          best.n_used >= o.fde_min_satellites && exclusions < o.max_exclusions) {
     int best_i = -1;
     Estimate cand_best;
