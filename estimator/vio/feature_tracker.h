@@ -1,0 +1,33 @@
+#pragma once
+// Image front end: Shi-Tomasi corners with a minimum distance, pyramidal Lucas-Kanade
+// tracking frame to frame, and outlier rejection by a fundamental-matrix RANSAC on
+// undistorted points (VINS-Mono feature_tracker, re-implemented).
+#include <memory>
+#include <vector>
+
+#include "estimator/vio/camera_projection.h"
+#include "estimator/vio/vio_options.h"
+#include "estimator/vio/vio_types.h"
+
+namespace skygvins::vio {
+
+class FeatureTracker {
+ public:
+  FeatureTracker(const FrontEndOptions& options, std::shared_ptr<const CameraProjection> camera);
+  ~FeatureTracker();
+  // Tracks into `image` and returns the features (id, distorted pixel) of this frame.
+  std::vector<FeatureObservation> Track(const GrayImageView& image);
+  void Reset();
+  int last_tracked() const { return last_tracked_; }        // kept from previous frame
+  int last_ransac_rejected() const { return last_rejected_; }
+
+ private:
+  struct State;
+  FrontEndOptions options_;
+  std::shared_ptr<const CameraProjection> camera_;
+  std::unique_ptr<State> state_;
+  int last_tracked_ = 0;
+  int last_rejected_ = 0;
+};
+
+}  // namespace skygvins::vio

@@ -1,0 +1,237 @@
+#include "estimator/vio/marginalization.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "estimator/vio/factors.h"
+
+namespace skygvins::vio {
+namespace {
+
+constexpr double kEigenEps = 1e-8;  // VINS-Mono marginalization_factor.cc threshold
+
+int TangentOf(int size) { return size == 7 ? 6 : size; }
+
+// x ⊟ x0 for one block (tangent) and its Jacobian with respect to the ambient x.
+void BlockMinus(int size, const double* x, const Eigen::VectorXd& x0, double* dx,
+                Eigen::MatrixXd* dJ) {
+  if (size != 7) {
+    for (int k = 0; k < size; ++k) dx[k] = x[k] - x0[k];
+    if (dJ) *dJ = Eigen::MatrixXd::Identity(size, size);
+    return;
+  }
+  for (int k = 0; k < 3; ++k) dx[k] = x[k] - x0[k];
+  const Eigen::Quaterniond q0(x0[6], x0[3], x0[4], x0[5]);
+  const Eigen::Quaterniond q(x[6], x[3], x[4], x[5]);
+  const Eigen::Quaterniond a = q0.conjugate();
+  const Eigen::Quaterniond e = a * q;
+  const double sign = e.w() < 0 ? -1.0 : 1.0;
+  for (int k = 0; k < 3; ++k) dx[3 + k] = 2.0 * sign * e.vec()[k];
+  if (dJ) {
+    dJ->setZero(6, 7);
+    dJ->block<3, 3>(0, 0).setIdentity();
+    // vec(a ⊗ q) = (a_w I + [a_v]x) q_v + a_v q_w  (linear in q).
+    dJ->block<3, 3>(3, 3) = 2.0 * sign * (a.w() * Eigen::Matrix3d::Identity() + Skew(a.vec()));
+    dJ->block<3, 1>(3, 6) = 2.0 * sign * a.vec();
+  }
+}
+
+class MarginalizationFactor final : public ceres::CostFunction {
+ public:
+  explicit MarginalizationFactor(std::shared_ptr<const MarginalizationInfo> info)
+      : info_(std::move(info)) {
+    for (int s : info_->kept_sizes()) mutable_parameter_block_sizes()->push_back(s);
+    set_num_residuals(info_->tangent_dim());
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const int n = info_->tangent_dim();
+    Eigen::VectorXd dx(n);
+    const auto& sizes = info_->kept_sizes();
+    const auto& tsizes = info_->kept_tangent_sizes();
+    std::vector<Eigen::MatrixXd> dJ(sizes.size());
+    int off = 0;
+    for (size_t b = 0; b < sizes.size(); ++b) {
+      BlockMinus(sizes[b], parameters[b], info_->kept_values()[b], dx.data() + off,
+                 jacobians ? &dJ[b] : nullptr);
+      off += tsizes[b];
+    }
+    Eigen::Map<Eigen::VectorXd> r(residuals, n);
+    r = info_->residual() + info_->jacobian() * dx;
+    if (!jacobians) return true;
+    off = 0;
+    for (size_t b = 0; b < sizes.size(); ++b) {
+      if (jacobians[b]) {
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(
+            jacobians[b], n, sizes[b]);
+        J = info_->jacobian().middleCols(off, tsizes[b]) * dJ[b];
+      }
+      off += tsizes[b];
+    }
+    return true;
+  }
+
+ private:
+  std::shared_ptr<const MarginalizationInfo> info_;
+};
+
+}  // namespace
+
+struct MarginalizationInfo::Term {
+  std::unique_ptr<ceres::CostFunction> cost;
+  std::unique_ptr<ceres::LossFunction> loss;
+  std::vector<double*> blocks;
+  std::vector<int> drop;
+};
+
+MarginalizationInfo::MarginalizationInfo() = default;
+MarginalizationInfo::~MarginalizationInfo() = default;
+
+void MarginalizationInfo::AddResidualBlock(ceres::CostFunction* cost, ceres::LossFunction* loss,
+                                           const std::vector<double*>& blocks,
+                                           const std::vector<int>& drop) {
+  auto t = std::make_unique<Term>();
+  t->cost.reset(cost);
+  t->loss.reset(loss);
+  t->blocks = blocks;
+  t->drop = drop;
+  terms_.push_back(std::move(t));
+}
+
+bool MarginalizationInfo::Marginalize(std::string* why) {
+  // Collect blocks: dropped first, then kept, in order of first appearance.
+  std::map<const double*, bool> dropped;
+  std::vector<const double*> order;
+  std::map<const double*, int> size_of;
+  for (const auto& t : terms_) {
+    const auto& sizes = t->cost->parameter_block_sizes();
+    for (size_t b = 0; b < t->blocks.size(); ++b) {
+      const double* p = t->blocks[b];
+      if (!size_of.count(p)) {
+        size_of[p] = sizes[b];
+        order.push_back(p);
+        dropped[p] = false;
+      }
+      if (std::find(t->drop.begin(), t->drop.end(), static_cast<int>(b)) != t->drop.end())
+        dropped[p] = true;
+    }
+  }
+  std::map<const double*, int> offset;
+  int m = 0;
+  for (const double* p : order)
+    if (dropped[p]) { offset[p] = m; m += TangentOf(size_of[p]); }
+  int total = m;
+  kept_addr_.clear();
+  kept_sizes_.clear();
+  kept_tangent_.clear();
+  kept_x0_.clear();
+  for (const double* p : order)
+    if (!dropped[p]) {
+      offset[p] = total;
+      total += TangentOf(size_of[p]);
+      kept_addr_.push_back(p);
+      kept_sizes_.push_back(size_of[p]);
+      kept_tangent_.push_back(TangentOf(size_of[p]));
+      kept_x0_.push_back(Eigen::Map<const Eigen::VectorXd>(p, size_of[p]));
+    }
+  const int n = total - m;
+  dropped_dim_ = m;
+  if (n == 0) {
+    if (why) *why = "marginalization keeps no parameter block";
+    terms_.clear();
+    return false;
+  }
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(total, total);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(total);
+  for (const auto& t : terms_) {
+    const int nr = t->cost->num_residuals();
+    const auto& sizes = t->cost->parameter_block_sizes();
+    Eigen::VectorXd r(nr);
+    std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Ja(
+        t->blocks.size());
+    std::vector<double*> jac_ptrs(t->blocks.size());
+    for (size_t b = 0; b < t->blocks.size(); ++b) {
+      Ja[b].resize(nr, sizes[b]);
+      jac_ptrs[b] = Ja[b].data();
+    }
+    if (!t->cost->Evaluate(t->blocks.data(), r.data(), jac_ptrs.data()) || !r.allFinite()) {
+      if (why) *why = "marginalization: a residual block evaluated non-finite";
+      terms_.clear();
+      return false;
+    }
+    std::vector<Eigen::MatrixXd> Jt(t->blocks.size());
+    for (size_t b = 0; b < t->blocks.size(); ++b) {
+      if (!Ja[b].allFinite()) {
+        if (why) *why = "marginalization: a Jacobian evaluated non-finite";
+        terms_.clear();
+        return false;
+      }
+      Jt[b] = sizes[b] == 7 ? Eigen::MatrixXd(Ja[b] * PosePlusJacobian(t->blocks[b]))
+                            : Eigen::MatrixXd(Ja[b]);
+    }
+    if (t->loss) {  // Robust loss: scale by sqrt(rho'), as Ceres' corrector with alpha = 0.
+      double rho[3];
+      t->loss->Evaluate(r.squaredNorm(), rho);
+      const double s = std::sqrt(std::max(rho[1], 0.0));
+      r *= s;
+      for (auto& J : Jt) J *= s;
+    }
+    for (size_t a = 0; a < t->blocks.size(); ++a) {
+      const int oa = offset[t->blocks[a]];
+      g.segment(oa, Jt[a].cols()) += Jt[a].transpose() * r;
+      for (size_t b = 0; b < t->blocks.size(); ++b) {
+        const int ob = offset[t->blocks[b]];
+        H.block(oa, ob, Jt[a].cols(), Jt[b].cols()) += Jt[a].transpose() * Jt[b];
+      }
+    }
+  }
+  terms_.clear();
+  Eigen::MatrixXd A = H.bottomRightCorner(n, n);
+  Eigen::VectorXd gr = g.tail(n);
+  if (m > 0) {
+    const Eigen::MatrixXd Amm = 0.5 * (H.topLeftCorner(m, m) + H.topLeftCorner(m, m).transpose());
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Amm);
+    const Eigen::VectorXd ev = es.eigenvalues();
+    const Eigen::VectorXd inv = (ev.array() > kEigenEps).select(ev.array().inverse(), 0.0);
+    const Eigen::MatrixXd Amm_inv = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+    const Eigen::MatrixXd Arm = H.block(m, 0, n, m);
+    A -= Arm * Amm_inv * H.block(0, m, m, n);
+    gr -= Arm * Amm_inv * g.head(m);
+  }
+  A = 0.5 * (A + A.transpose());
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
+  const Eigen::VectorXd S = (es.eigenvalues().array() > kEigenEps).select(es.eigenvalues().array(), 0.0);
+  const Eigen::VectorXd S_inv =
+      (es.eigenvalues().array() > kEigenEps).select(es.eigenvalues().array().inverse(), 0.0);
+  jacobian_ = S.cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
+  residual_ = S_inv.cwiseSqrt().asDiagonal() * es.eigenvectors().transpose() * gr;
+  if (!jacobian_.allFinite() || !residual_.allFinite()) {
+    if (why) *why = "marginalization: prior is non-finite";
+    return false;
+  }
+  return true;
+}
+
+std::vector<double*> MarginalizationInfo::KeptBlocks(
+    const std::unordered_map<const double*, double*>& shift) const {
+  std::vector<double*> out;
+  for (const double* p : kept_addr_) {
+    auto it = shift.find(p);
+    out.push_back(it != shift.end() ? it->second : const_cast<double*>(p));
+  }
+  return out;
+}
+
+bool MarginalizationInfo::Keeps(const double* block) const {
+  return std::find(kept_addr_.begin(), kept_addr_.end(), block) != kept_addr_.end();
+}
+
+ceres::CostFunction* CreateMarginalizationFactor(std::shared_ptr<const MarginalizationInfo> info) {
+  return new MarginalizationFactor(std::move(info));
+}
+
+}  // namespace skygvins::vio

@@ -1,0 +1,69 @@
+#pragma once
+// Configuration of the VIO module: a plain struct with defaults and a validator.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+
+namespace skygvins::vio {
+
+// Continuous-time IMU noise densities (Kalibr convention: a sample at rate f has standard
+// deviation n * sqrt(f)). Defaults: ADIS16448 datasheet values as in the EuRoC/Kalibr
+// imu.yaml, inflated x2 for unmodelled effects (a common practice with Kalibr values).
+struct ImuNoise {
+  double acc_n = 4.0e-3;   // m/s^2/sqrt(Hz)    (EuRoC 2.0e-3)
+  double gyr_n = 3.4e-4;   // rad/s/sqrt(Hz)    (EuRoC 1.7e-4)
+  double acc_w = 6.0e-3;   // m/s^3/sqrt(Hz)    (EuRoC 3.0e-3) bias random walk
+  double gyr_w = 3.8e-5;   // rad/s^2/sqrt(Hz)  (EuRoC 1.9e-5)
+  double gravity = 9.81;   // m/s^2 magnitude
+};
+
+// Front end (image tracking) parameters; the defaults are GVINS/VINS-Mono's.
+struct FrontEndOptions {
+  int max_features = 150;          // GVINS feature_tracker max_cnt
+  double min_distance_px = 30.0;   // GVINS min_dist
+  double ransac_threshold_px = 1.0;  // GVINS F_threshold
+  int klt_window = 21;             // VINS-Mono cv::Size(21,21)
+  int klt_pyramid_levels = 3;      // VINS-Mono maxLevel
+  double corner_quality = 0.01;    // goodFeaturesToTrack qualityLevel (VINS-Mono)
+};
+
+// Failure detection bounds (GVINS estimator.cpp failureDetection).
+struct FailureOptions {
+  double max_acc_bias = 2.5;        // m/s^2
+  double max_gyr_bias = 1.0;        // rad/s
+  double max_translation_jump = 5.0;  // m between consecutive solves
+  double max_z_jump = 1.0;          // m
+  double max_rotation_jump_deg = 50.0;
+  int min_tracked_features = 2;     // tracked with depth in the newest frame (VINS-Mono: 2)
+};
+
+struct VioOptions {
+  int window_size = 10;             // keyframes (window holds window_size + 1 states)
+  double keyframe_parallax_px = 10.0;  // GVINS MIN_PARALLAX
+  int keyframe_min_tracks = 20;     // fewer tracked features than this -> keyframe (VINS-Mono)
+  double focal_for_info = 460.0;    // px, VINS-Mono FOCAL_LENGTH: scales parallax and info
+  double reprojection_sigma_px = 1.5;  // VINS-Mono sqrt_info = FOCAL_LENGTH / 1.5
+  double cauchy_scale = 1.0;        // robust loss on vision (GVINS)
+  int max_iterations = 8;           // GVINS
+  double max_solver_time_s = 0.04;  // GVINS budget
+  double bias_reintegrate_acc = 0.10;  // re-integrate when |Δba| exceeds (VINS-Mono repropagate)
+  double bias_reintegrate_gyr = 0.01;  // rad/s
+  double max_imu_gap_s = 0.5;       // never integrate across a longer gap (reset instead)
+  double max_propagation_s = 2.0;   // latest pose invalid when propagated longer than this
+  int max_pending_frames = 20;      // frames waiting for IMU before the oldest is dropped
+  double init_min_parallax_px = 30.0;  // SfM relative-pose parallax (VINS-Mono relativePose)
+  int init_min_correspondences = 20;   // VINS-Mono relativePose
+  double init_min_acc_excitation = 0.25;  // m/s^2 std of mean accelerations (VINS-Mono)
+  bool compute_covariance = true;   // pose covariance of the newest keyframe after every solve
+  // Camera extrinsics: camera in body (IMU) frame.
+  Eigen::Quaterniond q_b_c = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d p_b_c = Eigen::Vector3d::Zero();
+  ImuNoise imu;
+  FrontEndOptions front_end;
+  FailureOptions failure;
+
+  // Returns true if valid; otherwise fills `why` with the offending field and value.
+  bool IsValid(std::string* why) const;
+};
+
+}  // namespace skygvins::vio

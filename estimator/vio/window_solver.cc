@@ -1,0 +1,299 @@
+// The Ceres side of VioEstimator: window problem, marginalization, covariance.
+#include <ceres/ceres.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "estimator/vio/vio_estimator_impl.h"
+
+namespace skygvins::vio {
+namespace {
+
+double Yaw(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
+double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+}  // namespace
+
+bool VioEstimator::Impl::GaugeObserved() const {
+  for (const WindowFactorProvider* p : providers_)
+    if (p->ObservesGauge()) return true;
+  return false;
+}
+
+void VioEstimator::Impl::StatesToParameters() {
+  for (int i = 0; i <= N_; ++i) {
+    double* p = pose_par_[i].data();
+    p[0] = P_[i].x(); p[1] = P_[i].y(); p[2] = P_[i].z();
+    p[3] = Q_[i].x(); p[4] = Q_[i].y(); p[5] = Q_[i].z(); p[6] = Q_[i].w();
+    double* s = sb_par_[i].data();
+    for (int k = 0; k < 3; ++k) {
+      s[k] = V_[i][k];
+      s[3 + k] = Ba_[i][k];
+      s[6 + k] = Bg_[i][k];
+    }
+  }
+  inv_depth_ = fm_.InverseDepths();
+}
+
+void VioEstimator::Impl::ParametersToStates() {
+  // VIO alone cannot observe position and yaw: keep those of state 0 where they were
+  // (VINS-Mono double2vector), unless a provider makes them observable.
+  Eigen::Matrix3d rot = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p0_new(pose_par_[0][0], pose_par_[0][1], pose_par_[0][2]);
+  Eigen::Vector3d p0_old = p0_new;
+  if (!GaugeObserved()) {
+    const Eigen::Quaterniond q0(pose_par_[0][6], pose_par_[0][3], pose_par_[0][4], pose_par_[0][5]);
+    const double dyaw = Yaw(Q_[0].toRotationMatrix()) - Yaw(q0.normalized().toRotationMatrix());
+    rot = Eigen::AngleAxisd(dyaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    p0_old = P_[0];
+  }
+  for (int i = 0; i <= N_; ++i) {
+    const double* p = pose_par_[i].data();
+    const double* s = sb_par_[i].data();
+    const Eigen::Quaterniond q(p[6], p[3], p[4], p[5]);
+    Q_[i] = Eigen::Quaterniond(rot * q.normalized().toRotationMatrix()).normalized();
+    P_[i] = rot * (Eigen::Vector3d(p[0], p[1], p[2]) - p0_new) + p0_old;
+    V_[i] = rot * Eigen::Vector3d(s[0], s[1], s[2]);
+    Ba_[i] = Eigen::Vector3d(s[3], s[4], s[5]);
+    Bg_[i] = Eigen::Vector3d(s[6], s[7], s[8]);
+  }
+  fm_.SetInverseDepths(inv_depth_);
+}
+
+bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int k = N_;
+  StatesToParameters();
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  ceres::CauchyLoss cauchy(opt_.cauchy_scale);
+  for (int i = 0; i <= k; ++i) {
+    problem.AddParameterBlock(pose_par_[i].data(), 7, &pose_manifold_);
+    problem.AddParameterBlock(sb_par_[i].data(), 9);
+  }
+  if (prior_) {
+    problem.AddResidualBlock(CreateMarginalizationFactor(prior_), nullptr, prior_blocks_);
+  } else if (!GaugeObserved()) {
+    problem.SetParameterBlockConstant(pose_par_[0].data());  // gauge of the first solve
+  }
+  for (int i = 0; i < k; ++i) {
+    if (!pre_[i + 1] || pre_[i + 1]->sum_dt() > 10.0) continue;  // VINS-Mono skips > 10 s
+    problem.AddResidualBlock(CreateImuFactor(pre_[i + 1].get()), nullptr, pose_par_[i].data(),
+                             sb_par_[i].data(), pose_par_[i + 1].data(), sb_par_[i + 1].data());
+  }
+  const double sqrt_info = opt_.focal_for_info / opt_.reprojection_sigma_px;
+  int fi = 0;
+  for (const auto& [id, f] : fm_.features()) {
+    if (!fm_.Usable(f)) continue;
+    double* d = &inv_depth_[fi++];
+    problem.AddParameterBlock(d, 1);
+    const int i = f.start_frame;
+    for (size_t o = 1; o < f.obs.size(); ++o) {
+      const int j = i + static_cast<int>(o);
+      problem.AddResidualBlock(new ProjectionFactor(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info),
+                               &cauchy, pose_par_[i].data(), pose_par_[j].data(), d);
+    }
+  }
+  timing->num_features = fi;
+  const WindowParameters wp = MakeWindowParameters(k + 1);
+  for (WindowFactorProvider* p : providers_) p->AddToProblem(wp, &problem);
+  const auto t1 = std::chrono::steady_clock::now();
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.trust_region_strategy_type = ceres::DOGLEG;  // VINS-Mono / GVINS
+  so.max_num_iterations = opt_.max_iterations;
+  so.max_solver_time_in_seconds = opt_.max_solver_time_s;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  const auto t2 = std::chrono::steady_clock::now();
+  timing->build_ms = Ms(t0, t1);
+  timing->solve_ms = Ms(t1, t2);
+  timing->iterations = static_cast<int>(summary.iterations.size());
+
+  bool usable = summary.IsSolutionUsable() && std::isfinite(summary.final_cost);
+  for (int i = 0; i <= k && usable; ++i)
+    for (double v : pose_par_[i]) usable = usable && std::isfinite(v);
+  for (int i = 0; i <= k && usable; ++i)
+    for (double v : sb_par_[i]) usable = usable && std::isfinite(v);
+  for (double v : inv_depth_) usable = usable && std::isfinite(v);
+  timing->usable = usable;
+  if (usable) ParametersToStates();
+  for (WindowFactorProvider* p : providers_) p->OnSolved(wp, usable);
+  return usable;
+}
+
+void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
+  StatesToParameters();
+  const WindowParameters wp = MakeWindowParameters(N_ + 1);
+  auto info = std::make_shared<MarginalizationInfo>();
+  std::unordered_map<const double*, double*> shift;
+  if (kind == MarginalizationKind::kOldest) {
+    if (prior_) {
+      std::vector<int> drop;
+      for (size_t b = 0; b < prior_blocks_.size(); ++b)
+        if (prior_blocks_[b] == pose_par_[0].data() || prior_blocks_[b] == sb_par_[0].data())
+          drop.push_back(static_cast<int>(b));
+      info->AddResidualBlock(CreateMarginalizationFactor(prior_), nullptr, prior_blocks_, drop);
+    }
+    if (pre_[1] && pre_[1]->sum_dt() < 10.0)
+      info->AddResidualBlock(CreateImuFactor(pre_[1].get()), nullptr,
+                             {pose_par_[0].data(), sb_par_[0].data(), pose_par_[1].data(), sb_par_[1].data()},
+                             {0, 1});
+    const double sqrt_info = opt_.focal_for_info / opt_.reprojection_sigma_px;
+    int fi = 0;
+    for (const auto& [id, f] : fm_.features()) {
+      if (!fm_.Usable(f)) continue;
+      double* d = &inv_depth_[fi++];
+      if (f.start_frame != 0) continue;
+      for (size_t o = 1; o < f.obs.size(); ++o)
+        info->AddResidualBlock(new ProjectionFactor(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info),
+                               new ceres::CauchyLoss(opt_.cauchy_scale),
+                               {pose_par_[0].data(), pose_par_[o].data(), d}, {0, 2});
+    }
+    for (WindowFactorProvider* p : providers_) p->AddMarginalizationTerms(wp, kind, 0, info.get());
+    for (int i = 1; i <= N_; ++i) {
+      shift[pose_par_[i].data()] = pose_par_[i - 1].data();
+      shift[sb_par_[i].data()] = sb_par_[i - 1].data();
+    }
+    for (WindowFactorProvider* p : providers_) p->AppendAddressShift(kind, 0, &shift);
+  } else {
+    const int leave = N_ - 1;
+    bool touches = false;
+    std::vector<int> drop;
+    for (size_t b = 0; b < prior_blocks_.size(); ++b)
+      if (prior_blocks_[b] == pose_par_[leave].data() || prior_blocks_[b] == sb_par_[leave].data()) {
+        drop.push_back(static_cast<int>(b));
+        touches = true;
+      }
+    for (WindowFactorProvider* p : providers_) p->AddMarginalizationTerms(wp, kind, leave, info.get());
+    const bool provider_terms = info->num_terms() > 0;
+    if (!touches && !provider_terms) return;  // prior stays as it is
+    if (prior_) info->AddResidualBlock(CreateMarginalizationFactor(prior_), nullptr, prior_blocks_, drop);
+    shift[pose_par_[N_].data()] = pose_par_[leave].data();
+    shift[sb_par_[N_].data()] = sb_par_[leave].data();
+    for (WindowFactorProvider* p : providers_) p->AppendAddressShift(kind, leave, &shift);
+  }
+  std::string why;
+  if (!info->Marginalize(&why)) {
+    health_.reasons.push_back("marginalization failed, prior dropped: " + why);
+    prior_.reset();
+    prior_blocks_.clear();
+    return;
+  }
+  prior_blocks_ = info->KeptBlocks(shift);
+  prior_ = info;
+}
+
+void VioEstimator::Impl::ComputeNewestCovariance() {
+  // Information of the window states (15 per state: δp, δθ, δv, δba, δbg) from the IMU
+  // factors, the prior (its blocks on window states) and the reprojection factors with
+  // every inverse depth eliminated (Schur, per feature). Position and yaw of state 0 are
+  // pinned (VIO gauge), so the result is relative to the oldest state. Provider blocks are
+  // treated as known (conditioning), which makes this slightly optimistic under fusion.
+  const int n = N_;  // distinct states 0..N-1 after the slide
+  const int dim = 15 * n;
+  StatesToParameters();
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(dim, dim);
+  auto block_index = [&](const double* p, int* off, bool* pose) {
+    for (int i = 0; i < n; ++i) {
+      if (p == pose_par_[i].data()) { *off = 15 * i; *pose = true; return true; }
+      if (p == sb_par_[i].data()) { *off = 15 * i + 6; *pose = false; return true; }
+    }
+    return false;
+  };
+  auto accumulate = [&](ceres::CostFunction* cost, const std::vector<double*>& blocks) {
+    const int nr = cost->num_residuals();
+    const auto& sizes = cost->parameter_block_sizes();
+    std::vector<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(blocks.size());
+    std::vector<double*> jp(blocks.size());
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      J[b].resize(nr, sizes[b]);
+      jp[b] = J[b].data();
+    }
+    Eigen::VectorXd r(nr);
+    if (!cost->Evaluate(blocks.data(), r.data(), jp.data())) return;
+    std::vector<Eigen::MatrixXd> Jt(blocks.size());
+    std::vector<int> off(blocks.size(), -1);
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      bool pose = false;
+      if (!block_index(blocks[b], &off[b], &pose)) continue;
+      Jt[b] = pose ? Eigen::MatrixXd(J[b] * PosePlusJacobian(blocks[b])) : Eigen::MatrixXd(J[b]);
+    }
+    for (size_t a = 0; a < blocks.size(); ++a) {
+      if (off[a] < 0 || !Jt[a].allFinite()) continue;
+      for (size_t b = 0; b < blocks.size(); ++b) {
+        if (off[b] < 0 || !Jt[b].allFinite()) continue;
+        H.block(off[a], off[b], Jt[a].cols(), Jt[b].cols()) += Jt[a].transpose() * Jt[b];
+      }
+    }
+  };
+  if (prior_) {
+    std::unique_ptr<ceres::CostFunction> c(CreateMarginalizationFactor(prior_));
+    accumulate(c.get(), prior_blocks_);
+  }
+  for (int i = 0; i + 1 < n; ++i) {
+    if (!pre_[i + 1]) continue;
+    std::unique_ptr<ceres::CostFunction> c(CreateImuFactor(pre_[i + 1].get()));
+    accumulate(c.get(), {pose_par_[i].data(), sb_par_[i].data(), pose_par_[i + 1].data(), sb_par_[i + 1].data()});
+  }
+  const double sqrt_info = opt_.focal_for_info / opt_.reprojection_sigma_px;
+  ceres::CauchyLoss cauchy(opt_.cauchy_scale);
+  int fi = 0;
+  for (const auto& [id, f] : fm_.features()) {
+    if (!fm_.Usable(f)) continue;
+    double* d = &inv_depth_[fi++];
+    if (f.end_frame() >= n) continue;
+    // Per feature: H_pp += Σ J_p^T J_p - H_pd H_dd^-1 H_dp.
+    std::vector<std::pair<int, Eigen::Matrix<double, 1, 6>>> hpd;
+    double hdd = 0.0;
+    std::vector<std::pair<int, Eigen::Matrix<double, 2, 6>>> jp_list;
+    for (size_t o = 1; o < f.obs.size(); ++o) {
+      const int i = f.start_frame, j = i + static_cast<int>(o);
+      ProjectionFactor pf(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info);
+      const double* params[3] = {pose_par_[i].data(), pose_par_[j].data(), d};
+      Eigen::Matrix<double, 2, 7, Eigen::RowMajor> Ji, Jj;
+      Eigen::Vector2d Jd, r;
+      double* jac[3] = {Ji.data(), Jj.data(), Jd.data()};
+      if (!pf.Evaluate(params, r.data(), jac)) continue;
+      double rho[3];
+      cauchy.Evaluate(r.squaredNorm(), rho);
+      const double w = std::sqrt(std::max(rho[1], 0.0));
+      const Eigen::Matrix<double, 2, 6> Ai = w * Ji * PosePlusJacobian(pose_par_[i].data());
+      const Eigen::Matrix<double, 2, 6> Aj = w * Jj * PosePlusJacobian(pose_par_[j].data());
+      const Eigen::Vector2d Ad = w * Jd;
+      if (!Ai.allFinite() || !Aj.allFinite() || !Ad.allFinite()) continue;
+      H.block<6, 6>(15 * i, 15 * i) += Ai.transpose() * Ai;
+      H.block<6, 6>(15 * j, 15 * j) += Aj.transpose() * Aj;
+      H.block<6, 6>(15 * i, 15 * j) += Ai.transpose() * Aj;
+      H.block<6, 6>(15 * j, 15 * i) += Aj.transpose() * Ai;
+      hdd += Ad.squaredNorm();
+      hpd.emplace_back(i, Ad.transpose() * Ai);
+      hpd.emplace_back(j, Ad.transpose() * Aj);
+    }
+    if (hdd <= 1e-12) continue;
+    for (const auto& [a, ha] : hpd)
+      for (const auto& [b, hb] : hpd) H.block<6, 6>(15 * a, 15 * b) -= ha.transpose() * hb / hdd;
+  }
+  // Gauge: pin position and yaw (about world z, expressed in body tangent) of state 0.
+  constexpr double kPin = 1e10;
+  H.block<3, 3>(0, 0) += kPin * Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d yaw_b = Q_[0].conjugate() * Eigen::Vector3d::UnitZ();
+  H.block<3, 3>(3, 3) += kPin * yaw_b * yaw_b.transpose();
+  H = 0.5 * (H + H.transpose());
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(H);
+  if (ldlt.info() != Eigen::Success) return;
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(dim, 6);
+  E.block<6, 6>(15 * (n - 1), 0).setIdentity();
+  const Eigen::MatrixXd C = ldlt.solve(E);
+  const Eigen::Matrix<double, 6, 6> cov = C.block<6, 6>(15 * (n - 1), 0);
+  if (cov.allFinite() && cov.diagonal().minCoeff() > 0) newest_cov_ = 0.5 * (cov + cov.transpose());
+}
+
+}  // namespace skygvins::vio

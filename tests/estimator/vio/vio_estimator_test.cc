@@ -1,0 +1,182 @@
+#include "estimator/vio/vio_estimator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "estimator/vio/trajectory_metrics.h"
+#include "tests/estimator/vio/synthetic_scene.h"
+
+namespace skygvins::vio {
+namespace {
+
+using testing::SyntheticScene;
+
+VioOptions SceneOptions() {
+  VioOptions o;
+  o.q_b_c = SyntheticScene::QBodyCam();
+  o.p_b_c = SyntheticScene::PBodyCam();
+  return o;
+}
+
+std::shared_ptr<CameraProjection> SceneCamera() {
+  return std::make_shared<PinholeProjection>(SyntheticScene::Camera());
+}
+
+struct RunResult {
+  std::vector<Eigen::Vector3d> est, ref;
+  VioHealth health;
+  bool initialized = false;
+  double init_time = -1;
+  Eigen::Vector3d bg_at_init = Eigen::Vector3d::Zero();
+  double roll_pitch_err_deg = 0;
+};
+
+// Feeds `seconds` of the synthetic scene (200 Hz IMU, 10 Hz tracks) into a fresh estimator.
+RunResult RunScene(double seconds, const Eigen::Vector3d& bg, double pixel_sigma, unsigned seed) {
+  const SyntheticScene scene(seed);
+  VioEstimator vio(SceneOptions(), SceneCamera());
+  std::mt19937 rng(seed);
+  RunResult out;
+  const double imu_rate = 200.0, cam_rate = 10.0;
+  const int n_imu = static_cast<int>(seconds * imu_rate);
+  for (int k = 0; k <= n_imu; ++k) {
+    const double t = 0.5 + k / imu_rate;
+    EXPECT_TRUE(vio.AddImu(scene.Imu(t, Eigen::Vector3d::Zero(), bg)).ok());
+    if (k % static_cast<int>(imu_rate / cam_rate) == 0) {
+      EXPECT_TRUE(vio.AddFeatureFrame(scene.Frame(t, pixel_sigma, &rng)).ok());
+      if (vio.State() == VioState::kTracking) {
+        const auto s = vio.NewestState();
+        if (!out.initialized) {
+          out.initialized = true;
+          out.init_time = t;
+          out.bg_at_init = s->bg;
+        }
+        out.est.push_back(s->p_w_b);
+        out.ref.push_back(scene.Position(NsToSec(s->t_ns)));
+        // Roll/pitch are observable: gravity direction in body must match the truth.
+        const Eigen::Vector3d g_est = s->q_w_b.conjugate() * Eigen::Vector3d::UnitZ();
+        const Eigen::Vector3d g_true = scene.Rotation(NsToSec(s->t_ns)).transpose() * Eigen::Vector3d::UnitZ();
+        out.roll_pitch_err_deg = std::max(out.roll_pitch_err_deg, std::acos(std::min(1.0, g_est.dot(g_true))) * 180 / M_PI);
+      }
+    }
+  }
+  out.health = vio.Health();
+  return out;
+}
+
+TEST(VioOptions, DefaultsValidate) {
+  std::string why;
+  EXPECT_TRUE(VioOptions{}.IsValid(&why)) << why;
+}
+
+TEST(VioOptions, InvalidValueNamesTheField) {
+  VioOptions o;
+  o.window_size = 2;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("window_size"), std::string::npos) << why;
+  o = VioOptions{};
+  o.imu.acc_n = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("imu.acc_n"), std::string::npos) << why;
+  VioEstimator vio(o, SceneCamera());
+  EXPECT_FALSE(vio.ValidOptions());
+  EXPECT_FALSE(vio.AddImu(ImuSample{1, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}).ok());
+}
+
+TEST(VioEstimator, RejectsNonFiniteImuWithReason) {
+  VioEstimator vio(SceneOptions(), SceneCamera());
+  ImuSample s{1000, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 9.81)};
+  s.acc_b.x() = std::numeric_limits<double>::quiet_NaN();
+  const InputStatus st = vio.AddImu(s);
+  EXPECT_EQ(st.error, InputError::kNonFinite);
+  EXPECT_NE(st.message.find("non-finite"), std::string::npos);
+  s.acc_b.x() = 0;
+  s.gyr_b.z() = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(vio.AddImu(s).error, InputError::kNonFinite);
+  EXPECT_EQ(vio.Health().rejected_imu, 2);
+  EXPECT_NE(vio.Health().last_rejection.find("NON_FINITE"), std::string::npos);
+}
+
+TEST(VioEstimator, RejectsOutOfOrderDuplicateAndBadTimes) {
+  VioEstimator vio(SceneOptions(), SceneCamera());
+  const ImuSample a{2000, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 9.81)};
+  ASSERT_TRUE(vio.AddImu(a).ok());
+  ImuSample b = a;
+  EXPECT_EQ(vio.AddImu(b).error, InputError::kDuplicate);
+  b.t_ns = 1000;
+  EXPECT_EQ(vio.AddImu(b).error, InputError::kOutOfOrder);
+  b.t_ns = -5;
+  EXPECT_EQ(vio.AddImu(b).error, InputError::kBadTime);
+  FeatureFrame f{5000, {{1, 100, 100}}};
+  ASSERT_TRUE(vio.AddFeatureFrame(f).ok());
+  EXPECT_EQ(vio.AddFeatureFrame(f).error, InputError::kDuplicate);
+  f.t_ns = 4000;
+  const InputStatus st = vio.AddFeatureFrame(f);
+  EXPECT_EQ(st.error, InputError::kOutOfOrder);
+  EXPECT_NE(st.message.find("4000"), std::string::npos) << st.message;
+}
+
+TEST(VioEstimator, RejectsBadFeatureFramesAndImages) {
+  VioEstimator vio(SceneOptions(), SceneCamera());
+  FeatureFrame f{5000, {{1, 100, 100}, {2, std::numeric_limits<double>::quiet_NaN(), 3}}};
+  EXPECT_EQ(vio.AddFeatureFrame(f).error, InputError::kNonFinite);
+  f.features[1] = {1, 120, 130};
+  const InputStatus st = vio.AddFeatureFrame(f);
+  EXPECT_EQ(st.error, InputError::kInvalidField);
+  EXPECT_NE(st.message.find("duplicate feature id 1"), std::string::npos) << st.message;
+  EXPECT_EQ(vio.AddImage(6000, GrayImageView{640, 480, 640, nullptr}).error, InputError::kBadImage);
+  std::vector<uint8_t> px(100);
+  EXPECT_EQ(vio.AddImage(6000, GrayImageView{10, 10, 5, px.data()}).error, InputError::kBadImage);
+  VioEstimator no_cam(SceneOptions(), nullptr);
+  EXPECT_EQ(no_cam.AddFeatureFrame(FeatureFrame{5000, {}}).error, InputError::kNoCamera);
+  EXPECT_EQ(vio.Health().rejected_frames, 4);
+}
+
+TEST(VioEstimator, ReportsWhyInitializationHasNotFinished) {
+  VioEstimator vio(SceneOptions(), SceneCamera());
+  EXPECT_EQ(vio.State(), VioState::kWaitingForData);
+  // Standing still: no parallax, initialization must say so.
+  const SyntheticScene scene;
+  for (int k = 0; k <= 400; ++k) {
+    ImuSample s{SecToNs(1.0 + k / 200.0), Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 9.81)};
+    vio.AddImu(s);
+    if (k % 20 == 0) {
+      FeatureFrame f = scene.Frame(1.0);
+      f.t_ns = s.t_ns;
+      vio.AddFeatureFrame(f);
+    }
+  }
+  EXPECT_EQ(vio.State(), VioState::kInitializing);
+  const VioHealth h = vio.Health();
+  ASSERT_FALSE(h.reasons.empty());
+  EXPECT_NE(h.reasons[0].find("parallax"), std::string::npos) << h.reasons[0];
+  EXPECT_FALSE(vio.LatestPose().valid);
+}
+
+TEST(VioEstimator, InitializationRecoversGravityScaleAndGyroBias) {
+  const Eigen::Vector3d bg(0.01, -0.015, 0.02);
+  const RunResult r = RunScene(8.0, bg, 0.0, 11);
+  ASSERT_TRUE(r.initialized) << (r.health.reasons.empty() ? "" : r.health.reasons[0]);
+  EXPECT_LT(r.init_time, 3.0);
+  EXPECT_LT((r.bg_at_init - bg).norm(), 2e-3) << r.bg_at_init.transpose();
+  EXPECT_LT(r.roll_pitch_err_deg, 0.5);
+  // Metric scale: Sim3 alignment of the tracked positions finds scale ~1.
+  const AteResult sim3 = AlignedAte(r.est, r.ref, true);
+  EXPECT_NEAR(sim3.scale, 1.0, 0.01);
+}
+
+TEST(VioEstimator, TracksSyntheticSceneWithinHalfPercentOfDistance) {
+  const RunResult r = RunScene(40.0, Eigen::Vector3d(0.005, -0.003, 0.004), 0.5, 5);
+  ASSERT_TRUE(r.initialized);
+  EXPECT_EQ(r.health.num_resets, 0) << r.health.last_reset_reason;
+  const AteResult se3 = AlignedAte(r.est, r.ref, false);
+  EXPECT_GT(se3.path_length, 150.0);
+  EXPECT_LT(se3.rmse, 0.005 * se3.path_length) << "ATE " << se3.rmse << " m over " << se3.path_length << " m";
+}
+
+}  // namespace
+}  // namespace skygvins::vio
