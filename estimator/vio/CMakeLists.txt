@@ -14,6 +14,7 @@ skygvins_add_library(vio
     vio_estimator.cc
     window_solver.cc
     trajectory_metrics.cc
+    camera_adapter.cc
   DEPS ${OpenCV_LIBS}
-  PUBLIC_DEPS skygvins::common Ceres::ceres Eigen3::Eigen)
+  PUBLIC_DEPS skygvins::common skygvins::camera Ceres::ceres Eigen3::Eigen)
 target_include_directories(skygvins_vio SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

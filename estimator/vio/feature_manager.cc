@@ -76,6 +76,7 @@ void FeatureManager::SetInverseDepths(const std::vector<double>& inv) {
     if (!Usable(f)) continue;
     if (k >= inv.size()) break;
     f.depth = 1.0 / inv[k++];
+    f.solved = true;
   }
 }
 
@@ -114,7 +115,7 @@ void FeatureManager::Triangulate(const std::vector<Eigen::Vector3d>& P_w_b,
 void FeatureManager::RemoveNegativeDepth() {
   for (auto it = features_.begin(); it != features_.end();) {
     const FeatureTrack& f = it->second;
-    if (Usable(f) && (!std::isfinite(f.depth) || f.depth <= 0.0))
+    if (f.solved && (!std::isfinite(f.depth) || f.depth <= 0.0))
       it = features_.erase(it);
     else
       ++it;
@@ -144,6 +145,7 @@ void FeatureManager::RemoveOldest(bool shift_depth, const Eigen::Matrix3d& R_w_c
       f.depth = p_c.z() > 0 ? p_c.z() : kInitDepth;
     } else if (!shift_depth) {
       f.depth = -1.0;
+      f.solved = false;
     }
     ++it;
   }

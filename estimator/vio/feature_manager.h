@@ -15,6 +15,7 @@ struct FeatureTrack {
   int start_frame = 0;                    // window index of the first observation
   std::vector<Eigen::Vector3d> obs;       // normalized bearings (z = 1), one per state
   double depth = -1.0;                    // z in the start camera; <= 0: unknown
+  bool solved = false;                    // depth came out of an optimization
   int end_frame() const { return start_frame + static_cast<int>(obs.size()) - 1; }
 };
 

@@ -190,25 +190,70 @@ bool MarginalizationInfo::Marginalize(std::string* why) {
     }
   }
   terms_.clear();
-  Eigen::MatrixXd A = H.bottomRightCorner(n, n);
-  Eigen::VectorXd gr = g.tail(n);
-  if (m > 0) {
-    const Eigen::MatrixXd Amm = 0.5 * (H.topLeftCorner(m, m) + H.topLeftCorner(m, m).transpose());
+  // Dropped 1-D blocks coupled to no other dropped block (inverse depths) have a diagonal
+  // Amm: eliminate them first in O(k n^2), then the rest (poses) by eigen-decomposition.
+  std::vector<int> diag_idx, other_idx;
+  {
+    std::vector<char> is_diag(m, 0);
+    for (const double* p : order) {
+      if (!dropped[p] || size_of[p] != 1) continue;
+      const int o = offset[p];
+      bool coupled = false;
+      for (int c = 0; c < m && !coupled; ++c) coupled = c != o && H(o, c) != 0.0;
+      if (!coupled && H(o, o) > kEigenEps) is_diag[o] = 1;
+    }
+    for (int i = 0; i < m; ++i) (is_diag[i] ? diag_idx : other_idx).push_back(i);
+  }
+  std::vector<int> rest_idx = other_idx;  // remaining dropped, then kept
+  for (int i = m; i < total; ++i) rest_idx.push_back(i);
+  const int nd = static_cast<int>(diag_idx.size());
+  const int nr = static_cast<int>(rest_idx.size());
+  Eigen::MatrixXd Hr(nr, nr);
+  Eigen::VectorXd gr2(nr);
+  for (int a = 0; a < nr; ++a) {
+    gr2(a) = g(rest_idx[a]);
+    for (int b = 0; b < nr; ++b) Hr(a, b) = H(rest_idx[a], rest_idx[b]);
+  }
+  if (nd > 0) {
+    Eigen::MatrixXd B(nr, nd);  // H[rest, diag] D^-1/2
+    Eigen::VectorXd gd(nd);
+    for (int j = 0; j < nd; ++j) {
+      const double inv_sqrt = 1.0 / std::sqrt(H(diag_idx[j], diag_idx[j]));
+      gd(j) = g(diag_idx[j]) * inv_sqrt;
+      for (int a = 0; a < nr; ++a) B(a, j) = H(rest_idx[a], diag_idx[j]) * inv_sqrt;
+    }
+    Hr.noalias() -= B * B.transpose();
+    gr2.noalias() -= B * gd;
+  }
+  const int mo = static_cast<int>(other_idx.size());
+  Eigen::MatrixXd A = Hr.bottomRightCorner(n, n);
+  Eigen::VectorXd gr = gr2.tail(n);
+  if (mo > 0) {
+    const Eigen::MatrixXd Amm = 0.5 * (Hr.topLeftCorner(mo, mo) + Hr.topLeftCorner(mo, mo).transpose());
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Amm);
     const Eigen::VectorXd ev = es.eigenvalues();
     const Eigen::VectorXd inv = (ev.array() > kEigenEps).select(ev.array().inverse(), 0.0);
     const Eigen::MatrixXd Amm_inv = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
-    const Eigen::MatrixXd Arm = H.block(m, 0, n, m);
-    A -= Arm * Amm_inv * H.block(0, m, m, n);
-    gr -= Arm * Amm_inv * g.head(m);
+    const Eigen::MatrixXd Arm = Hr.block(mo, 0, n, mo);
+    A -= Arm * Amm_inv * Arm.transpose();
+    gr -= Arm * Amm_inv * gr2.head(mo);
   }
   A = 0.5 * (A + A.transpose());
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
-  const Eigen::VectorXd S = (es.eigenvalues().array() > kEigenEps).select(es.eigenvalues().array(), 0.0);
-  const Eigen::VectorXd S_inv =
-      (es.eigenvalues().array() > kEigenEps).select(es.eigenvalues().array().inverse(), 0.0);
-  jacobian_ = S.cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
-  residual_ = S_inv.cwiseSqrt().asDiagonal() * es.eigenvectors().transpose() * gr;
+  // Factor A = P^T L D L^T P (pivoted LDLT, O(n^3/3), ~30x cheaper than an eigen-
+  // decomposition at n = 150). J = sqrt(D) L^T P and r0 = sqrt(D)^-1 L^-1 P g give
+  // J^T J = A and J^T r0 = g; pivots below kEigenEps (the gauge directions) are zeroed.
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+  Eigen::VectorXd D = ldlt.vectorD();
+  for (int i = 0; i < n; ++i) D(i) = D(i) > kEigenEps ? D(i) : 0.0;
+  const Eigen::MatrixXd L = ldlt.matrixL();
+  // (Eigen: Transpositions act on rows from the left; M * Transpositions is not M * P.)
+  const Eigen::MatrixXd P = ldlt.transpositionsP() * Eigen::MatrixXd::Identity(n, n);
+  const Eigen::MatrixXd LtP = L.transpose() * P;
+  jacobian_ = D.cwiseSqrt().asDiagonal() * LtP;
+  Eigen::VectorXd Pg = ldlt.transpositionsP() * gr;
+  const Eigen::VectorXd y = L.triangularView<Eigen::UnitLower>().solve(Pg);
+  residual_.resize(n);
+  for (int i = 0; i < n; ++i) residual_(i) = D(i) > 0 ? y(i) / std::sqrt(D(i)) : 0.0;
   if (!jacobian_.allFinite() || !residual_.allFinite()) {
     if (why) *why = "marginalization: prior is non-finite";
     return false;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <set>
 
 #include "estimator/vio/initial_alignment.h"
@@ -46,6 +47,12 @@ ImuSample Interpolate(const ImuSample& a, const ImuSample& b, TimeNs t) {
 }
 
 }  // namespace
+
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 VioEstimator::Impl::Impl(const VioOptions& options, std::shared_ptr<const CameraProjection> camera)
     : opt_(options), camera_(std::move(camera)), fm_(options.window_size) {
@@ -121,6 +128,15 @@ InputStatus VioEstimator::Impl::AddPoints(TimeNs t, const std::vector<FeatureObs
     if (!camera_->Lift(Eigen::Vector2d(o.u, o.v), &ray) || !ray.allFinite() || ray.z() <= 1e-6)
       continue;  // outside the model's forward hemisphere: not usable for this pinhole-style VIO
     f.pts.emplace_back(o.id, ray / ray.z());
+  }
+  // Cap the features per frame like the image front end does (GVINS max_cnt): continuing
+  // tracks first, then new ones in id order, so the solve cost stays bounded.
+  const size_t cap = static_cast<size_t>(opt_.front_end.max_features);
+  if (f.pts.size() > cap) {
+    std::stable_partition(f.pts.begin(), f.pts.end(), [&](const auto& p) {
+      return fm_.features().count(p.first) > 0;
+    });
+    f.pts.resize(cap);
   }
   have_frame_in_ = true;
   last_frame_in_ = t;
@@ -226,6 +242,7 @@ std::vector<Eigen::Matrix3d> VioEstimator::Impl::Rotations() const {
 
 void VioEstimator::Impl::ProcessFrame(const Frame& f) {
   const auto t_start = std::chrono::steady_clock::now();
+  const double cpu_start = ThreadCpuMs();
   if (!IntegrateTo(f.t)) {
     // A reset happened; this frame starts the new window.
     IntegrateTo(f.t);
@@ -289,6 +306,7 @@ void VioEstimator::Impl::ProcessFrame(const Frame& f) {
   if (opt_.compute_covariance) ComputeNewestCovariance();
   UpdateLatest();
   timing.total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+  timing.total_cpu_ms = ThreadCpuMs() - cpu_start;
   if (timings_.size() < kMaxTimings) timings_.push_back(timing);
 }
 
@@ -356,7 +374,10 @@ bool VioEstimator::Impl::TryInitialize() {
     Ba_[i].setZero();
     Bg_[i] = al.bg;
   }
-  for (auto& [id, f] : fm_.mutable_features()) f.depth = -1.0;
+  for (auto& [id, f] : fm_.mutable_features()) {
+    f.depth = -1.0;
+    f.solved = false;
+  }
   fm_.Triangulate(P_, Rotations(), R_b_c_, p_b_c_, false);
   return true;
 }

@@ -18,6 +18,9 @@
 
 namespace skygvins::vio {
 
+// Thread CPU time in ms (CLOCK_THREAD_CPUTIME_ID).
+double ThreadCpuMs();
+
 class VioEstimator::Impl {
  public:
   Impl(const VioOptions& options, std::shared_ptr<const CameraProjection> camera);

@@ -89,13 +89,15 @@ struct PoseEstimate {
   Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Identity();
 };
 
-// Timing and outcome of one window solve.
+// Timing and outcome of one window solve (wall clock and thread CPU time).
 struct SolveTiming {
   TimeNs t_ns = 0;
   double build_ms = 0.0;     // problem construction
   double solve_ms = 0.0;     // ceres::Solve
   double marginalize_ms = 0.0;
   double total_ms = 0.0;     // whole frame processing, including front end bookkeeping
+  double solve_cpu_ms = 0.0; // thread CPU time of ceres::Solve (robust to a loaded machine)
+  double total_cpu_ms = 0.0; // thread CPU time of the whole frame processing
   int iterations = 0;
   bool usable = true;        // false: step rejected, previous estimate kept
   int num_features = 0;      // features with a depth in the problem

@@ -111,7 +111,9 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
+  const double cpu0 = ThreadCpuMs();
   ceres::Solve(so, &problem, &summary);
+  timing->solve_cpu_ms = ThreadCpuMs() - cpu0;
   const auto t2 = std::chrono::steady_clock::now();
   timing->build_ms = Ms(t0, t1);
   timing->solve_ms = Ms(t1, t2);

@@ -1,3 +1,15 @@
 skygvins_add_test(vio_preintegration_test SOURCES preintegration_test.cc DEPS skygvins::vio LABELS unit TIMEOUT 60)
 skygvins_add_test(vio_factors_test SOURCES factors_test.cc DEPS skygvins::vio LABELS unit TIMEOUT 60)
 skygvins_add_test(vio_estimator_test SOURCES vio_estimator_test.cc DEPS skygvins::vio LABELS unit TIMEOUT 120)
+if(TARGET skygvins::dataset)
+  skygvins_add_test(vio_dataset_test SOURCES vio_dataset_test.cc DEPS skygvins::vio_bench
+                    LABELS integration TIMEOUT 300 FIXTURES SIM_DATA)
+endif()
+if(TARGET vio_run)
+  # Smoke run of the bench executable on a short fixture (the 5-minute runs: bench/vio/run_vio_bench.sh).
+  add_test(NAME vio_run_smoke
+    COMMAND $<TARGET_FILE:vio_run> --dataset ${CMAKE_BINARY_DIR}/testdata/street02 --max-seconds 15
+            --out ${CMAKE_BINARY_DIR}/vio_run_smoke.tum --timing ${CMAKE_BINARY_DIR}/vio_run_smoke_timing.csv)
+  set_tests_properties(vio_run_smoke PROPERTIES FIXTURES_REQUIRED SIM_DATA TIMEOUT 120 LABELS integration
+                       PASS_REGULAR_EXPRESSION "ATE se3")
+endif()

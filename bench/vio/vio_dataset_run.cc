@@ -1,0 +1,152 @@
+#include "bench/vio/vio_dataset_run.h"
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <map>
+
+#include "estimator/camera/camera_model.h"
+#include "estimator/vio/camera_adapter.h"
+#include "estimator/vio/trajectory_metrics.h"
+
+namespace skygvins::vio_bench {
+namespace {
+
+double CpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+// Ground-truth position at t by linear interpolation (false outside the range).
+bool TruthAt(const std::vector<dataset::StampedPose>& gt, TimeNs t, Eigen::Vector3d* p) {
+  auto it = std::lower_bound(gt.begin(), gt.end(), t,
+                             [](const dataset::StampedPose& a, TimeNs b) { return a.t_ns < b; });
+  if (it == gt.end()) return false;
+  if (it->t_ns == t) {
+    *p = it->p;
+    return true;
+  }
+  if (it == gt.begin()) return false;
+  const auto& a = *(it - 1);
+  const double r = static_cast<double>(t - a.t_ns) / static_cast<double>(it->t_ns - a.t_ns);
+  *p = (1 - r) * a.p + r * it->p;
+  return true;
+}
+
+}  // namespace
+
+bool OptionsFromDataset(const dataset::DatasetInfo& info, vio::VioOptions* o, std::string* error) {
+  if (!info.forward.enabled) {
+    *error = "dataset.yaml: forward camera (cam0) is disabled";
+    return false;
+  }
+  const Eigen::Isometry3d& T = info.forward.T_b_c;
+  o->q_b_c = Eigen::Quaterniond(T.rotation()).normalized();
+  o->p_b_c = T.translation();
+  o->imu.acc_n = info.imu.accelerometer_noise_density;
+  o->imu.gyr_n = info.imu.gyroscope_noise_density;
+  o->imu.acc_w = info.imu.accelerometer_random_walk;
+  o->imu.gyr_w = info.imu.gyroscope_random_walk;
+  o->imu.gravity = info.imu.gravity_mps2;
+  if (info.forward.pixel_noise_px > 0) o->reprojection_sigma_px = std::max(1.0, info.forward.pixel_noise_px);
+  std::string why;
+  if (!o->IsValid(&why)) {
+    *error = "options from dataset.yaml: " + why;
+    return false;
+  }
+  return true;
+}
+
+void Percentiles(std::vector<double> v, double* median, double* p99, double* max) {
+  *median = *p99 = *max = 0;
+  if (v.empty()) return;
+  std::sort(v.begin(), v.end());
+  *median = v[v.size() / 2];
+  *p99 = v[std::min(v.size() - 1, static_cast<size_t>(0.99 * v.size()))];
+  *max = v.back();
+}
+
+RunReport RunVio(const dataset::Dataset& data, const RunConfig& config) {
+  RunReport rep;
+  vio::VioOptions opt;
+  if (!OptionsFromDataset(data.info, &opt, &rep.error)) return rep;
+  if (config.use_images) {
+    rep.error = "image input: the simulator writes no forward-camera images (cam0/tracks.csv only)";
+    return rep;
+  }
+  const dataset::CameraIntrinsics& in = data.info.forward.intrinsics;
+  camera::CameraParams cp;
+  cp.model = in.model == "kannala_brandt" ? camera::CameraModelType::kKannalaBrandt
+                                          : camera::CameraModelType::kPinholeRadtan;
+  cp.width = in.width;
+  cp.height = in.height;
+  cp.fx = in.fx;
+  cp.fy = in.fy;
+  cp.cx = in.cx;
+  cp.cy = in.cy;
+  cp.alpha = in.alpha;
+  for (int i = 0; i < 4; ++i) cp.dist[i] = in.k[i];
+  cp.fov_deg = in.fov_deg;
+  std::string err;
+  std::shared_ptr<const camera::CameraModel> model(camera::MakeCameraModel(cp, &err));
+  if (!model) {
+    rep.error = "dataset.yaml: forward camera: " + err;
+    return rep;
+  }
+  vio::VioEstimator est(opt, vio::MakeCameraProjection(model));
+  // Group tracks by frame time.
+  std::map<TimeNs, vio::FeatureFrame> frames;
+  for (const auto& o : data.tracks) {
+    auto& f = frames[o.t_ns];
+    f.t_ns = o.t_ns;
+    f.features.push_back({static_cast<uint64_t>(o.track_id), o.u, o.v});
+  }
+  const TimeNs t0 = data.imu.empty() ? 0 : data.imu.front().t_ns;
+  const TimeNs t_end = config.max_seconds > 0 ? t0 + SecToNs(config.max_seconds) : INT64_MAX;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double cpu0 = CpuSeconds();
+  auto fit = frames.begin();
+  TimeNs last_t = t0;
+  for (const auto& s : data.imu) {
+    if (s.t_ns > t_end) break;
+    // Frames at or before this IMU sample go first only once IMU has reached them.
+    est.AddImu({s.t_ns, s.gyro_rad_s, s.accel_mps2});
+    last_t = s.t_ns;
+    while (fit != frames.end() && fit->first <= s.t_ns) {
+      est.AddFeatureFrame(fit->second);
+      ++fit;
+      if (est.State() == vio::VioState::kTracking) {
+        if (rep.init_time_s < 0) rep.init_time_s = NsToSec(s.t_ns - t0);
+        const auto st = est.NewestState();
+        rep.trajectory.push_back({st->t_ns, st->p_w_b, st->q_w_b});
+      }
+    }
+  }
+  rep.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  rep.cpu_seconds = CpuSeconds() - cpu0;
+  rep.data_seconds = NsToSec(last_t - t0);
+  rep.timings = est.SolveTimings();
+  rep.health = est.Health();
+  // Score: newest-state positions against interpolated truth (evo-style Umeyama).
+  std::vector<Eigen::Vector3d> e, r;
+  TimeNs prev = -1;
+  for (const auto& p : rep.trajectory) {
+    Eigen::Vector3d g;
+    if (p.t_ns == prev || !TruthAt(data.groundtruth, p.t_ns, &g)) continue;
+    prev = p.t_ns;
+    e.push_back(p.p);
+    r.push_back(g);
+  }
+  const vio::AteResult se3 = vio::AlignedAte(e, r, false);
+  const vio::AteResult sim3 = vio::AlignedAte(e, r, true);
+  rep.ate_se3 = se3.rmse;
+  rep.ate_sim3 = sim3.rmse;
+  rep.sim3_scale = sim3.scale;
+  rep.path_length = se3.path_length;
+  rep.matched = se3.n;
+  rep.ok = true;
+  return rep;
+}
+
+}  // namespace skygvins::vio_bench
