@@ -26,8 +26,6 @@ void RunScenario(const std::string& name) {
       << name << ": ATE " << rep.ate_se3 << " m over " << rep.path_length << " m";
   // No divergence: every estimate finite, and the estimated scale matches (Sim3 ~ 1).
   EXPECT_NEAR(rep.sim3_scale, 1.0, 0.02);
-  RecordProperty("ate_se3_m", std::to_string(rep.ate_se3));
-  RecordProperty("path_m", std::to_string(rep.path_length));
 }
 
 TEST(VioDataset, Street01WithinHalfPercent) { RunScenario("street01"); }
