@@ -2,7 +2,7 @@
 
 # Compile options for our own targets only (third-party headers are SYSTEM includes).
 function(skygvins_target_options tgt)
-  target_compile_options(${tgt} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+  target_compile_options(${tgt} PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local> -Wnon-virtual-dtor)
   if(SKYGVINS_WERROR)
     target_compile_options(${tgt} PRIVATE -Werror)
   endif()
