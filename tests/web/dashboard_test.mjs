@@ -151,8 +151,27 @@ try {
   // Compared at the same epoch (the page's svg carries the epoch it draws). With a valid sky mask
   // the epoch must show >= --min-nlos NLOS satellites (street02 is a deep canyon); while the
   // estimator reports no valid mask at all, every verdict is UNKNOWN and that is said loudly.
+  // The page follows the stream and the API answers with its latest snapshot, so both rarely sit
+  // on the same epoch at the same instant. The page records every epoch its sky plot draws (a
+  // MutationObserver on #skyplot) and every API answer is kept by epoch; the comparison itself stays
+  // exact, at one epoch both have shown.
+  await page.evaluate(() => {
+    window.__skyDrawn = new Map();
+    const box = document.getElementById('skyplot');
+    const record = () => {
+      const svg = box.querySelector('svg.skyplot');
+      if (!svg || !svg.dataset.tNs) return;
+      const n = (sel) => svg.querySelectorAll(sel).length;
+      window.__skyDrawn.set(svg.dataset.tNs, { t: svg.dataset.tNs, LOS: n('g.sat[data-verdict="LOS"]'),
+        NLOS: n('g.sat[data-verdict="NLOS"]'), OUT_OF_VIEW: n('g.sat[data-verdict="OUT_OF_VIEW"]'),
+        UNKNOWN: n('g.sat[data-verdict="UNKNOWN"]'), used: n('g.sat[data-used="1"]') });
+    };
+    new MutationObserver(record).observe(box, { subtree: true, childList: true, attributes: true });
+    record();
+  });
   let compared = null, sameEpoch = null, maxNlos = 0, maskSeen = false, maskReason = '';
-  for (let tries = 0; tries < 60 && !compared; tries++) {
+  const apiByEpoch = new Map();
+  for (let tries = 0; tries < 300 && !compared; tries++) {
     const apiSats = await api(`/v1/robots/${encodeURIComponent(args.robot)}/satellites`);
     const list = Array.isArray(apiSats) ? apiSats : apiSats.satellites || [];
     const drawable = list.filter((s) => Number.isFinite(s.az_deg ?? s.azimuth_deg) && Number.isFinite(s.el_deg ?? s.elevation_deg));
@@ -161,17 +180,15 @@ try {
     if (!maskValid) maskReason = apiSats.mask_reason || maskReason;
     const want = tally(drawable, maskValid);
     maxNlos = Math.max(maxNlos, want.NLOS);
-    const tApi = String(apiSats.t_ns ?? '');
-    const got = await page.$eval('svg.skyplot', (svg) => {
-      const n = (sel) => svg.querySelectorAll(sel).length;
-      return { t: svg.dataset.tNs, LOS: n('g.sat[data-verdict="LOS"]'), NLOS: n('g.sat[data-verdict="NLOS"]'),
-        OUT_OF_VIEW: n('g.sat[data-verdict="OUT_OF_VIEW"]'), UNKNOWN: n('g.sat[data-verdict="UNKNOWN"]'), used: n('g.sat[data-used="1"]') };
-    });
-    if (got.t === tApi) {
-      sameEpoch = { tNs: tApi, want, got, maskValid };
-      if (maskValid && want.NLOS >= args.minNlos) compared = sameEpoch;
+    apiByEpoch.set(String(apiSats.t_ns ?? ''), { want, maskValid });
+    const drawn = await page.evaluate(() => [...window.__skyDrawn.values()]);
+    for (const got of drawn) {
+      const seen = apiByEpoch.get(got.t);
+      if (!seen) continue;
+      sameEpoch = { tNs: got.t, want: seen.want, got, maskValid: seen.maskValid };
+      if (seen.maskValid && seen.want.NLOS >= args.minNlos) { compared = sameEpoch; break; }
     }
-    if (!compared) await sleep(200);
+    if (!compared) await sleep(50);
   }
   if (!compared && !maskSeen && sameEpoch) {
     console.log(`note the API reported no valid sky mask in any epoch (mask_reason "${maskReason}"): ` +
