@@ -38,11 +38,12 @@ endif()
 
 # Each folder joins the build once it has content (folders are added by separate work items).
 skygvins_add_optional_subdirs(estimator proto tools server client_sdk web)
-if(SKYGVINS_BUILD_TESTS)
-  skygvins_add_optional_subdirs(tests)
-endif()
+# bench/ before tests/: tests smoke-run bench executables (e.g. vio_run) and check `if(TARGET ...)`.
 if(SKYGVINS_BUILD_BENCH)
   skygvins_add_optional_subdirs(bench)
+endif()
+if(SKYGVINS_BUILD_TESTS)
+  skygvins_add_optional_subdirs(tests)
 endif()
 
 skygvins_check_core_isolation()

@@ -13,6 +13,12 @@ function(skygvins_target_options tgt)
     target_compile_options(${tgt} PRIVATE -fsanitize=thread)
     target_link_options(${tgt} PRIVATE -fsanitize=thread)
   endif()
+  if(SKYGVINS_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    # Coverage-instrument the code under test too (not only the fuzz entry point), so libFuzzer
+    # sees edges inside the parsers; ASan/UBSan everywhere in a fuzz build.
+    target_compile_options(${tgt} PRIVATE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+    target_link_options(${tgt} PRIVATE -fsanitize=address,undefined)
+  endif()
 endfunction()
 
 # skygvins_add_library(name SOURCES a.cc b.cc DEPS x y [PUBLIC_DEPS p q])

@@ -1,5 +1,6 @@
 #include "estimator/gnss/atmosphere.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "estimator/common/constants.h"
@@ -34,6 +35,30 @@ double KlobucharDelayL1(const KlobucharParams& p, const GnssTime& t, const Lla& 
   const double x = 2.0 * kPi * (tloc - 50400.0) / per;
   const double delay_s = std::abs(x) < 1.57 ? f * (5e-9 + amp * (1.0 - x * x / 2.0 + x * x * x * x / 24.0)) : f * 5e-9;
   return kSpeedOfLight * delay_s;
+}
+
+double BeidouKlobucharDelayB1I(const KlobucharParams& p, const GnssTime& t, const Lla& rcv, const AzEl& ae) {
+  if (rcv.height_m < -1e3 || ae.el_rad <= 0.0) return 0.0;
+  // BDS-SIS-ICD-B1I 3.0 section 5.2.4.7: R = 6378 km, shell height 375 km.
+  constexpr double kR = 6378.0e3, kH = 375.0e3;
+  constexpr double kGpsMinusBdtS = 14.0;  // BDT = GPST - 14 s (BDT epoch 2006-01-01)
+  const double ratio = kR / (kR + kH) * std::cos(ae.el_rad);
+  const double psi = kPi / 2.0 - ae.el_rad - std::asin(ratio);  // Earth-centred angle, rad
+  const double sin_phi_m = std::sin(rcv.lat_rad) * std::cos(psi) + std::cos(rcv.lat_rad) * std::sin(psi) * std::cos(ae.az_rad);
+  const double phi_m = std::asin(std::clamp(sin_phi_m, -1.0, 1.0));
+  const double lam_m =
+      rcv.lon_rad + std::asin(std::clamp(std::sin(psi) * std::sin(ae.az_rad) / std::cos(phi_m), -1.0, 1.0));
+  double tloc = t.ToWeekTow().tow_s - kGpsMinusBdtS + lam_m * 43200.0 / kPi;
+  tloc -= std::floor(tloc / 86400.0) * 86400.0;
+  const double x = std::abs(phi_m) / kPi;  // |latitude| of the pierce point, semicircles
+  double amp = p.alpha[0] + x * (p.alpha[1] + x * (p.alpha[2] + x * p.alpha[3]));
+  double per = p.beta[0] + x * (p.beta[1] + x * (p.beta[2] + x * p.beta[3]));
+  if (amp < 0.0) amp = 0.0;
+  per = std::clamp(per, 72000.0, 172800.0);
+  const double dt = tloc - 50400.0;
+  const double vertical_s = std::abs(dt) < per / 4.0 ? 5e-9 + amp * std::cos(2.0 * kPi * dt / per) : 5e-9;
+  const double obliquity = 1.0 / std::sqrt(1.0 - ratio * ratio);
+  return kSpeedOfLight * obliquity * vertical_s;
 }
 
 void SaastamoinenZenith(const Lla& rcv, double rel_humidity, double* zhd_m, double* zwd_m) {

@@ -1,7 +1,9 @@
 #pragma once
 // Atmospheric delays for single-frequency code positioning.
 //  - Klobuchar broadcast ionosphere (IS-GPS-200 20.3.3.5.2.5), delay on GPS L1, scaled to other
-//    frequencies by (f_L1/f)^2. Used with the BeiDou coefficients too when only those exist.
+//    frequencies by (f_L1/f)^2; and the BeiDou variant of it (BDS-SIS-ICD-B1I 3.0 5.2.4.7: thin shell
+//    at 375 km on a spherical Earth, geographic pierce-point latitude, cosine day profile, BDT),
+//    which is what the BDSA/BDSB coefficients are fitted for.
 //  - Saastamoinen troposphere (Saastamoinen 1972) with a standard atmosphere (pressure 1013.25 hPa,
 //    15 C at sea level, lapse 6.5 K/km, relative humidity 70%). Zenith delays are mapped to the slant
 //    either by the Niell (1996) hydrostatic and wet mapping functions (default) or by 1/cos(zenith)
@@ -19,6 +21,10 @@ KlobucharParams DefaultKlobuchar();
 
 // Ionospheric delay (m) on GPS L1 at receiver `rcv` toward az/el, GPST time t.
 double KlobucharDelayL1(const KlobucharParams& p, const GnssTime& t, const Lla& rcv, const AzEl& ae);
+
+// BeiDou Klobuchar: ionospheric delay (m) on BeiDou B1I at `rcv` toward az/el at GPST t
+// (converted to BDT inside). BDSA/BDSB coefficients must be used with this, not the GPS formula.
+double BeidouKlobucharDelayB1I(const KlobucharParams& p, const GnssTime& t, const Lla& rcv, const AzEl& ae);
 
 enum class TropoMapping : uint8_t { kNiell, kCosZenith };
 

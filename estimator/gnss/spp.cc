@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 
+#include "estimator/common/clock_system.h"
 #include "estimator/common/constants.h"
 #include "estimator/common/geodesy.h"
 #include "estimator/gnss/atmosphere.h"
@@ -120,16 +121,6 @@ namespace {
 
 constexpr double kMinRange = 1.0e7, kMaxRange = 6.0e7;
 
-int SysIndex(GnssSystem s) {
-  switch (s) {
-    case GnssSystem::kGps: return 0;
-    case GnssSystem::kGlonass: return 1;
-    case GnssSystem::kGalileo: return 2;
-    case GnssSystem::kBeidou: return 3;
-    default: return -1;
-  }
-}
-
 // L1-band code priorities per system (ALGORITHMS.md: one L1-band signal per system).
 constexpr const char* kCodePriority[4] = {"1C1W1P1X1S1L", "1C1P", "1C1X1B", "2I2Q2X1I1Q"};
 
@@ -188,7 +179,20 @@ double Variance(const SppOptions& o, const Cand& c, const Work& w) {
   return 1.0;
 }
 
-Estimate Solve(const std::vector<Cand>& cands, const SppOptions& o, const KlobucharParams& klob,
+// Broadcast ionosphere in use: the GPS Klobuchar coefficients with the GPS formula, or, when only
+// BeiDou's are broadcast, those with BeiDou's own formula (they are fitted for it).
+struct IonoModel {
+  KlobucharParams params;
+  bool beidou_formula = false;
+  // Delay (m) on GPS L1.
+  double DelayL1(const GnssTime& t, const Lla& lla, const AzEl& ae) const {
+    if (!beidou_formula) return KlobucharDelayL1(params, t, lla, ae);
+    constexpr double kRatio = 1561.098e6 / 1575.42e6;  // f_B1I / f_L1: delay scales with 1/f^2
+    return BeidouKlobucharDelayB1I(params, t, lla, ae) * kRatio * kRatio;
+  }
+};
+
+Estimate Solve(const std::vector<Cand>& cands, const SppOptions& o, const IonoModel& klob,
                const GnssTime& t, const Eigen::Vector3d& p0) {
   Estimate e;
   e.p = p0;
@@ -237,7 +241,7 @@ Estimate Solve(const std::vector<Cand>& cands, const SppOptions& o, const Klobuc
         }
         if (o.iono) {
           const double f1 = 1575.42e6;
-          w.iono = KlobucharDelayL1(klob, t, lla, AzEl{w.az, w.el}) * (f1 / c.freq_hz) * (f1 / c.freq_hz);
+          w.iono = klob.DelayL1(t, lla, AzEl{w.az, w.el}) * (f1 / c.freq_hz) * (f1 / c.freq_hz);
         }
         if (o.tropo) w.tropo = TroposphereDelay(lla, w.el, t, o.tropo_mapping);
       } else {
@@ -375,7 +379,7 @@ SppSolution SolveSpp(const ObsEpoch& epoch, const EphemerisStore& nav, const Spp
     const SatObs& so = epoch.sats[i];
     SatSolution& ss = sol.sats[i];
     ss.sat = so.sat;
-    const int sys = SysIndex(so.sat.system);
+    const int sys = ClockSystemIndex(so.sat.system);
     if (sys < 0 || !enabled[sys]) {
       ss.reason = SatReason::kSystemDisabled;
       continue;
@@ -452,8 +456,15 @@ SppSolution SolveSpp(const ObsEpoch& epoch, const EphemerisStore& nav, const Spp
     cands.push_back(c);
   }
 
-  const KlobucharParams klob =
-      nav.iono_gps.valid ? nav.iono_gps : (nav.iono_beidou.valid ? nav.iono_beidou : DefaultKlobuchar());
+  IonoModel klob;
+  if (nav.iono_gps.valid) {
+    klob.params = nav.iono_gps;
+  } else if (nav.iono_beidou.valid) {
+    klob.params = nav.iono_beidou;
+    klob.beidou_formula = true;
+  } else {
+    klob.params = DefaultKlobuchar();
+  }
   sol.iono_source = !o.iono                 ? IonoSource::kOff
                     : nav.iono_gps.valid    ? IonoSource::kGpsBroadcast
                     : nav.iono_beidou.valid ? IonoSource::kBeidouBroadcast

@@ -69,5 +69,44 @@ TEST(Klobuchar, DayNightAndObliquity) {
   EXPECT_GT(KlobucharDelayL1(DefaultKlobuchar(), day, rcv, zenith), 0.0);
 }
 
+// BeiDou's variant (BDS-SIS-ICD-B1I 3.0 5.2.4.7), checked against values worked by hand from the ICD.
+TEST(Klobuchar, BeidouVariantByHand) {
+  KlobucharParams p;
+  p.alpha = {2.0e-8, 3.0e-8, 0.0, 0.0};  // A2 = 2e-8 + 3e-8 |phi_M| (semicircles)
+  p.beta = {90000.0, 0.0, 0.0, 0.0};
+  p.valid = true;
+  // Zenith: the pierce point is the receiver (psi = 0), obliquity 1. 30 N, 120 E: local time at the
+  // pierce point = BDT + 8 h, so local 14:00 is BDT 06:00 = GPST 06:00:14.
+  const Lla rcv{30.0 * kDegToRad, 120.0 * kDegToRad, 20.0};
+  const AzEl zenith{0.0, kPi / 2};
+  const double bdt_peak = 6.0 * 3600.0;
+  auto at_bdt = [](double tod_s) { return GnssTime::FromWeekTow(TimeSystem::kGpst, 2300, 2 * 86400 + tod_s + 14.0); };
+  const double a2 = 2.0e-8 + 3.0e-8 * (30.0 / 180.0);
+  EXPECT_NEAR(BeidouKlobucharDelayB1I(p, at_bdt(bdt_peak), rcv, zenith), kSpeedOfLight * (5e-9 + a2), 1e-6);
+  // An eighth of the period after the peak: cos(pi/4).
+  EXPECT_NEAR(BeidouKlobucharDelayB1I(p, at_bdt(bdt_peak + 90000.0 / 8), rcv, zenith),
+              kSpeedOfLight * (5e-9 + a2 * std::cos(kPi / 4)), 1e-6);
+  // Night: outside a quarter period from the peak only the 5 ns floor is left.
+  EXPECT_NEAR(BeidouKlobucharDelayB1I(p, at_bdt(bdt_peak + 90000.0 / 4 + 60), rcv, zenith), kSpeedOfLight * 5e-9, 1e-6);
+  // The formula uses |phi_M| (geographic, not geomagnetic): the mirrored southern receiver sees the same.
+  const Lla south{-30.0 * kDegToRad, 120.0 * kDegToRad, 20.0};
+  EXPECT_NEAR(BeidouKlobucharDelayB1I(p, at_bdt(bdt_peak), south, zenith),
+              BeidouKlobucharDelayB1I(p, at_bdt(bdt_peak), rcv, zenith), 1e-9);
+  // Period clamped to [72000, 172800] s: a broadcast 200000 s behaves as 172800 s.
+  KlobucharParams longp = p;
+  longp.beta = {200000.0, 0.0, 0.0, 0.0};
+  EXPECT_NEAR(BeidouKlobucharDelayB1I(longp, at_bdt(bdt_peak + 172800.0 / 8), rcv, zenith),
+              kSpeedOfLight * (5e-9 + a2 * std::cos(kPi / 4)), 1e-6);
+  // Negative amplitude floors at zero.
+  KlobucharParams neg = p;
+  neg.alpha = {-1e-7, 0.0, 0.0, 0.0};
+  EXPECT_NEAR(BeidouKlobucharDelayB1I(neg, at_bdt(bdt_peak), rcv, zenith), kSpeedOfLight * 5e-9, 1e-6);
+  // Obliquity on the 375 km shell: at 10 deg elevation 1 / sqrt(1 - (R cos E / (R + h))^2), at night.
+  const double ratio = 6378.0 / (6378.0 + 375.0) * std::cos(10.0 * kDegToRad);
+  EXPECT_NEAR(BeidouKlobucharDelayB1I(p, at_bdt(bdt_peak + 43200.0), rcv, AzEl{kPi / 3, 10.0 * kDegToRad}),
+              kSpeedOfLight * 5e-9 / std::sqrt(1.0 - ratio * ratio), 1e-6);
+  EXPECT_EQ(BeidouKlobucharDelayB1I(p, at_bdt(bdt_peak), rcv, AzEl{0.0, -0.1}), 0.0);
+}
+
 }  // namespace
 }  // namespace skygvins::gnss
