@@ -273,17 +273,21 @@ Result<Pose> ParsePose(std::string_view body) {
   return Decode<Pose>(body, [](const json& j) { return DecodePose(j, "pose"); });
 }
 
+namespace {
+SatelliteList DecodeSatelliteList(const json& j) {
+  SatelliteList l;
+  l.robot_id = Str(j, "robot_id", "satellites");
+  l.t_ns = Int(j, "t_ns", "satellites");
+  l.mask_valid = Bool(j, "mask_valid", "satellites");
+  l.mask_reason = Str(j, "mask_reason", "satellites");
+  const json& a = ArrayField(j, "satellites", "satellites");
+  for (size_t i = 0; i < a.size(); ++i) l.satellites.push_back(DecodeSatellite(a[i], "satellites[" + std::to_string(i) + "]"));
+  return l;
+}
+}  // namespace
+
 Result<SatelliteList> ParseSatellites(std::string_view body) {
-  return Decode<SatelliteList>(body, [](const json& j) {
-    SatelliteList l;
-    l.robot_id = Str(j, "robot_id", "satellites");
-    l.t_ns = Int(j, "t_ns", "satellites");
-    l.mask_valid = Bool(j, "mask_valid", "satellites");
-    l.mask_reason = Str(j, "mask_reason", "satellites");
-    const json& a = ArrayField(j, "satellites", "satellites");
-    for (size_t i = 0; i < a.size(); ++i) l.satellites.push_back(DecodeSatellite(a[i], "satellites[" + std::to_string(i) + "]"));
-    return l;
-  });
+  return Decode<SatelliteList>(body, [](const json& j) { return DecodeSatelliteList(j); });
 }
 
 Result<RobotHealth> ParseRobotHealth(std::string_view body) {
@@ -341,6 +345,8 @@ Result<StreamEvent> ParseStreamEvent(const std::string& event, std::string_view 
       e.pose = DecodePose(j, "pose");
     } else if (event == "health") {
       e.health = DecodeRobotHealth(j, "health");
+    } else if (event == "satellites") {
+      e.satellites = DecodeSatelliteList(j);
     } else {
       throw Bad{"unknown event '" + event + "'"};
     }

@@ -128,9 +128,10 @@ struct RobotSummary {
 
 // ---- Stream events (SSE) ----------------------------------------------------------------------
 struct StreamEvent {
-  std::string event;                 // "pose" or "health"
+  std::string event;                 // "pose", "health" or "satellites" (/v1/stream?events=)
   std::optional<Pose> pose;
   std::optional<RobotHealth> health;
+  std::optional<SatelliteList> satellites;
 };
 
 }  // namespace skygvins::api

@@ -125,13 +125,20 @@ paths:
       summary: Server-Sent Events of poses and health
       description: |
         `event: pose` with a Pose as data (one per estimate), `event: health` with a RobotHealth
-        (about once a second per robot). Comment lines (`: ping`) at least every
-        http.sse_heartbeat_s. At most http.max_sse_clients streams at once (429 beyond).
+        (about once a second per robot) and, when asked for with `events`, `event: satellites`
+        with a SatelliteList (one per GNSS epoch, again if that epoch's list changes). Comment
+        lines (`: ping`) at least every http.sse_heartbeat_s. At most http.max_sse_clients
+        streams at once (429 beyond).
       parameters:
         - name: robot
           in: query
           required: false
           schema: {$ref: "#/components/schemas/RobotIdString"}
+        - name: events
+          in: query
+          required: false
+          description: comma-separated event kinds to receive (default `pose,health`); unknown kinds are a 400
+          schema: {type: string, pattern: "^(pose|health|satellites)(,(pose|health|satellites))*$", default: "pose,health"}
       responses:
         "200": {description: event stream, content: {text/event-stream: {schema: {type: string}}}}
         "400": {$ref: "#/components/responses/Error"}

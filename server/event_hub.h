@@ -15,7 +15,7 @@ namespace skygvins::server {
 struct HubEvent {
   uint64_t seq = 0;
   std::string robot_id;
-  std::string event;  // "pose" | "health"
+  std::string event;  // "pose" | "health" | "satellites"
   std::string data;   // JSON
 };
 

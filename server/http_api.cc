@@ -193,6 +193,22 @@ struct HttpApi::Impl {
       m << "skygvins_samples_rejected_total{robot=\"_other\",sensor=\"_other\",stream=\"" << k.first << "\",reason=\"" << k.second
         << "\"} " << n << "\n";
     }
+    auto per_stream_gauge = [&](const char* name, const char* help, auto get) {
+      m << "# HELP " << name << " " << help << "\n# TYPE " << name << " gauge\n";
+      for (const auto& r : robots) {
+        for (int s = 0; s < dds::kNumStreams; ++s) {
+          const auto& c = r->counters(static_cast<dds::Stream>(s));
+          if (c.received.load() == 0) continue;
+          m << name << "{robot=\"" << Label(r->id()) << "\",stream=\"" << dds::StreamName(static_cast<dds::Stream>(s)) << "\"} "
+            << get(c) << "\n";
+        }
+      }
+    };
+    per_stream_gauge("skygvins_stream_transit_max_seconds", "Longest publish (writer wall clock) to DDS reader delivery",
+                     [](const StreamCounters& c) { return static_cast<double>(c.transit_max_ns.load()) * 1e-9; });
+    per_stream_gauge("skygvins_stream_lag_max_seconds",
+                     "Longest lag of a sample's stamp behind the robot's newest stamp when the worker took it",
+                     [](const StreamCounters& c) { return static_cast<double>(c.lag_max_ns.load()) * 1e-9; });
     m << "# HELP skygvins_queue_depth Ingest queue depth per robot\n# TYPE skygvins_queue_depth gauge\n";
     for (const auto& r : robots) m << "skygvins_queue_depth{robot=\"" << Label(r->id()) << "\"} " << r->queue_depth() << "\n";
     m << "# HELP skygvins_queue_high_water Highest ingest queue depth seen\n# TYPE skygvins_queue_high_water gauge\n";
@@ -309,7 +325,20 @@ struct HttpApi::Impl {
         if (!ValidRobotId(robot)) return SendError(res, 400, "INVALID_ROBOT_ID", "robot must be 1..64 characters of [A-Za-z0-9_.-]");
       }
       for (const auto& [k, v] : req.params) {
-        if (k != "robot") return SendError(res, 400, "BAD_REQUEST", "unknown query parameter '" + k.substr(0, 64) + "'");
+        if (k != "robot" && k != "events") return SendError(res, 400, "BAD_REQUEST", "unknown query parameter '" + k.substr(0, 64) + "'");
+      }
+      // Which event kinds: pose and health by default; satellites (one per GNSS epoch) on request.
+      auto kinds = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"pose", "health"});
+      if (req.has_param("events")) {
+        kinds->clear();
+        std::stringstream list(req.get_param_value("events"));
+        for (std::string k; std::getline(list, k, ',');) {
+          if (k != "pose" && k != "health" && k != "satellites") {
+            return SendError(res, 400, "BAD_REQUEST", "events: unknown event '" + k.substr(0, 32) + "' (pose, health, satellites)");
+          }
+          kinds->push_back(k);
+        }
+        if (kinds->empty()) return SendError(res, 400, "BAD_REQUEST", "events: empty list (pose, health, satellites)");
       }
       if (sse_clients.fetch_add(1) >= hc.max_sse_clients) {
         sse_clients--;
@@ -322,7 +351,7 @@ struct HttpApi::Impl {
       res.set_header("X-Accel-Buffering", "no");
       res.set_chunked_content_provider(
           "text/event-stream",
-          [this, cursor, first, robot, heartbeat](size_t, httplib::DataSink& sink) {
+          [this, cursor, first, robot, kinds, heartbeat](size_t, httplib::DataSink& sink) {
             if (stopping.load() || d.hub->closed()) {
               sink.done();
               return true;
@@ -338,6 +367,7 @@ struct HttpApi::Impl {
             if (missed > 0) out += ": missed " + std::to_string(missed) + " events\n\n";
             for (const auto& e : events) {
               if (!robot.empty() && e.robot_id != robot) continue;
+              if (std::find(kinds->begin(), kinds->end(), e.event) == kinds->end()) continue;
               out += "id: " + std::to_string(e.seq) + "\nevent: " + e.event + "\ndata: " + e.data + "\n\n";
             }
             if (out.empty()) out = ": ping\n\n";

@@ -15,6 +15,11 @@ int64_t SteadyNs(SteadyClock::time_point t) {
 }
 double Seconds(SteadyClock::duration d) { return std::chrono::duration<double>(d).count(); }
 constexpr size_t kLatencySamples = 4096;
+void AtomicMax(std::atomic<int64_t>& a, int64_t v) {
+  int64_t cur = a.load();
+  while (v > cur && !a.compare_exchange_weak(cur, v)) {
+  }
+}
 }  // namespace
 
 std::string RobotView::PoseJson(SteadyClock::time_point now) const {
@@ -56,6 +61,7 @@ bool Robot::Offer(IngestSample&& s) {
   auto& c = counters_[i];
   c.received++;
   c.last_seen_ns = SteadyNs(SteadyClock::now());
+  if (s.publish_ns > 0) AtomicMax(c.transit_max_ns, dds::WallClockNs() - s.publish_ns);
   if (have_seq_[i].exchange(true)) {
     const uint32_t prev = last_seq_[i].exchange(s.seq);
     const uint32_t gap = s.seq - prev;  // unsigned: wraps correctly
@@ -121,6 +127,7 @@ void Robot::Run() {
       const std::string sensor = s.sensor_id;
       const dds::Stream stream = s.stream;
       const int64_t stamp = s.stamp_ns;
+      if (newest_stamp_ns_ > stamp) AtomicMax(counters_[i].lag_max_ns, newest_stamp_ns_ - stamp);
       if (stream == dds::Stream::kFeatures || stream == dds::Stream::kGnssObs || stream == dds::Stream::kImage) {
         publish_ns_by_stamp_[stamp] = s.publish_ns;
         while (publish_ns_by_stamp_.size() > 512) publish_ns_by_stamp_.erase(publish_ns_by_stamp_.begin());
@@ -132,7 +139,6 @@ void Robot::Run() {
         newest_wall_ = now;
       }
       reorder_forced_ += reorder.forced() - forced_before;
-      (void)i;
     }
     if (!batch.empty()) {
       last_input = now;
@@ -187,6 +193,7 @@ api::HealthComponent Robot::IngestHealth(SteadyClock::time_point now) const {
       const std::string n = dds::StreamName(static_cast<dds::Stream>(i));
       c.values[n + "_age_s"] = age;
       c.values[n + "_received"] = static_cast<double>(k.received.load());
+      c.values[n + "_lag_max_s"] = static_cast<double>(k.lag_max_ns.load()) * 1e-9;
     }
   }
   int64_t rejected = 0;
@@ -285,6 +292,9 @@ void Robot::Publish(SteadyClock::time_point now) {
   view_.store(v);
   if (hub_ != nullptr) {
     for (const auto& p : out.new_poses) hub_->Publish(id_, "pose", api::ToJson(p));
+    // Every new GNSS epoch's satellites (and any later change to them), so a client can follow
+    // every epoch without polling /satellites (opt-in: /v1/stream?events=...,satellites).
+    if (v->satellites.t_ns > 0 && v->satellites_json != prev->satellites_json) hub_->Publish(id_, "satellites", v->satellites_json);
     if (now - last_health_event_ >= std::chrono::seconds(1)) {
       hub_->Publish(id_, "health", v->health_json);
       last_health_event_ = now;

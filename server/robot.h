@@ -53,6 +53,11 @@ struct StreamCounters {
   std::atomic<int64_t> dropped{0};    // QUEUE_FULL
   std::atomic<int64_t> last_seen_ns{0};  // steady clock ns of the last sample
   std::atomic<int64_t> lost{0};       // gaps in the writer sequence numbers (best-effort loss)
+  // Where lateness comes from: transit = reader wall clock - the publisher's publish_ns (same host
+  // clock; DDS delivery incl. fragment repair), lag = how far the stamp trailed the robot's newest
+  // stamp when the worker took it (> ingest.reorder_window_s means LATE). Maxima since start, ns.
+  std::atomic<int64_t> transit_max_ns{0};
+  std::atomic<int64_t> lag_max_ns{0};
 };
 
 class Robot {

@@ -2,6 +2,7 @@
 // security headers, sessions. Robot data paths are covered by tests/integration.
 #include "server/http_api.h"
 
+#include <atomic>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -132,6 +133,56 @@ TEST_F(HttpApiTest, StreamRejectsBadQuery) {
   r = cli_->Get("/v1/stream?foo=1", Auth());
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 400);
+}
+
+TEST_F(HttpApiTest, StreamRejectsUnknownEventKinds) {
+  for (const char* q : {"/v1/stream?events=pose,bogus", "/v1/stream?events=", "/v1/stream?events=pose,,health"}) {
+    auto r = cli_->Get(q, Auth());
+    ASSERT_TRUE(r) << q;
+    EXPECT_EQ(r->status, 400) << q;
+    EXPECT_EQ(Code(r), "BAD_REQUEST") << q;
+    EXPECT_NE(r->body.find("events"), std::string::npos) << r->body;
+  }
+}
+
+class StreamApiTest : public HttpApiTest {
+ protected:
+  void SetUp() override {
+    config_.http.port = 0;
+    config_.http.threads = 6;
+    config_.http.max_sse_clients = 4;  // a closed stream frees its slot only at its next write
+    config_.http.rate_limit_rps = 1000;
+    config_.http.rate_limit_burst = 1000;
+    config_.http.web_root = "-";
+    Start();
+  }
+};
+
+// Satellites events only reach a client that asked for them; pose and health are the default.
+TEST_F(StreamApiTest, DeliversOnlyRequestedEventKinds) {
+  auto read_stream = [&](const std::string& path) {
+    std::string got;
+    std::atomic<bool> published{false};
+    httplib::Client c("127.0.0.1", api_->port());
+    c.set_read_timeout(5, 0);
+    std::thread pub([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the stream is open by then
+      hub_.Publish("r1", "satellites", R"({"robot_id":"r1","t_ns":1})");
+      hub_.Publish("r1", "pose", R"({"robot_id":"r1","t_ns":2})");
+      published = true;
+    });
+    c.Get(path, Auth(), [&](const char* d, size_t n) {
+      got.append(d, n);
+      return !(published.load() && got.find("event: pose") != std::string::npos);
+    });
+    pub.join();
+    return got;
+  };
+  const std::string all = read_stream("/v1/stream?events=pose,satellites");
+  EXPECT_NE(all.find("event: satellites\ndata: {\"robot_id\":\"r1\",\"t_ns\":1}"), std::string::npos) << all;
+  const std::string def = read_stream("/v1/stream");
+  EXPECT_NE(def.find("event: pose"), std::string::npos) << def;
+  EXPECT_EQ(def.find("event: satellites"), std::string::npos) << def;
 }
 
 TEST_F(HttpApiTest, WrongMethodIs405WithAllow) {

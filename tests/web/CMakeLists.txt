@@ -19,7 +19,7 @@ set_tests_properties(web.unit web.static PROPERTIES LABELS "web;unit" TIMEOUT 60
 # Fast DDS, headless chromium through playwright-core. Screenshots: build/tests/web/artifacts/.
 if(TARGET skygvins-server AND TARGET skygvins)
   add_test(NAME web.dashboard_browser
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/retry_once.sh bash ${CMAKE_CURRENT_SOURCE_DIR}/run_browser_test.sh
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_browser_test.sh
             --server $<TARGET_FILE:skygvins-server> --skygvins $<TARGET_FILE:skygvins>
             --dataset ${CMAKE_BINARY_DIR}/testdata/street02
             --out ${CMAKE_CURRENT_BINARY_DIR}/artifacts

@@ -151,10 +151,14 @@ try {
   // Compared at the same epoch (the page's svg carries the epoch it draws). With a valid sky mask
   // the epoch must show >= --min-nlos NLOS satellites (street02 is a deep canyon); while the
   // estimator reports no valid mask at all, every verdict is UNKNOWN and that is said loudly.
-  // The page follows the stream and the API answers with its latest snapshot, so both rarely sit
-  // on the same epoch at the same instant. The page records every epoch its sky plot draws (a
+  // The page draws every GNSS epoch from the event stream (`satellites` events) and the API
+  // answers with its latest snapshot. The page records every epoch its sky plot draws (a
   // MutationObserver on #skyplot) and every API answer is kept by epoch; the comparison itself stays
-  // exact, at one epoch both have shown.
+  // exact, at one epoch both have shown. (Only ~2 in 10 epochs carry sky verdicts with 1 Hz sky
+  // images, and NLOS comes in stretches of the trajectory: a page that sampled /satellites at 2 Hz
+  // missed every qualifying epoch in about 1 run in 4.) Epoch keys are the JSON numbers as strings:
+  // t_ns beyond 2^53 lose precision as JS numbers, identically on both sides, and 100 ms epochs
+  // (multiples of 2^8 ns) are exact doubles anyway.
   await page.evaluate(() => {
     window.__skyDrawn = new Map();
     const box = document.getElementById('skyplot');
@@ -189,6 +193,12 @@ try {
       if (seen.maskValid && seen.want.NLOS >= args.minNlos) { compared = sameEpoch; break; }
     }
     if (!compared) await sleep(50);
+  }
+  {
+    const drawnNow = await page.evaluate(() => [...window.__skyDrawn.values()]);
+    const qualifying = [...apiByEpoch.values()].filter((x) => x.maskValid && x.want.NLOS >= args.minNlos).length;
+    console.log(`info sky-plot comparison: ${apiByEpoch.size} API epochs polled (${qualifying} with a valid mask and >= ${args.minNlos} NLOS), ` +
+      `${drawnNow.length} epochs drawn by the page, ${drawnNow.filter((g) => apiByEpoch.has(g.t)).length} in both`);
   }
   if (!compared && !maskSeen && sameEpoch) {
     console.log(`note the API reported no valid sky mask in any epoch (mask_reason "${maskReason}"): ` +

@@ -91,4 +91,11 @@ for id in "${ids[@]}"; do
 done
 
 robot_list="$(IFS=,; echo "${ids[*]}")"
-node "$here/dashboard_test.mjs" --url "$url" --token-file "$work/token" --robots "$robot_list" --out "$out"
+rc=0
+node "$here/dashboard_test.mjs" --url "$url" --token-file "$work/token" --robots "$robot_list" --out "$out" || rc=$?
+# Artifacts for a post-mortem: each robot's health (rejection reasons, queue depths) and /metrics.
+for id in "${ids[@]}"; do
+  curl -fsS --max-time 2 -H "Authorization: Bearer $(cat "$work/token")" "$url/v1/robots/$id/health" >"$out/health-$id.json" 2>/dev/null || true
+done
+curl -fsS --max-time 2 -H "Authorization: Bearer $(cat "$work/token")" "$url/metrics" >"$out/metrics.txt" 2>/dev/null || true
+exit "$rc"

@@ -7,7 +7,9 @@ import { TrajectoryPlot } from './trajectory.js';
 import { TimeSeries } from './timeseries.js';
 
 const $ = (id) => document.getElementById(id);
-const SAT_REFRESH_MS = 500;    // at most two /satellites reads per second for the open robot
+// Satellites come with every GNSS epoch on the event stream (events=...,satellites); /satellites
+// is read once when a robot view opens, so the sky plot never waits for the first event.
+const STREAM_PATH = '/v1/stream?events=pose,health,satellites';
 const IMAGE_REFRESH_MS = 1000; // at most one sky.png per second
 const enc = encodeURIComponent;
 
@@ -121,7 +123,7 @@ function openRobotView(id) {
     sky: new SkyPlot($('skyplot')),
     tsSats: new TimeSeries($('ts-sats'), [{ label: 'used', stroke: '#3ecf8e' }, { label: 'rejected', stroke: '#ff5d5d' }]),
     tsSolve: new TimeSeries($('ts-solve'), [{ label: 'solve time [ms]', stroke: '#f5b642' }]),
-    lastSatFetch: 0, satBusy: false, satTimer: null, satTNs: undefined,
+    satTNs: undefined,
     lastImageFetch: 0, imageBusy: false, imageTimer: null,
     t0Ns: null, lastSolveT: null, abort: new AbortController(),
   };
@@ -135,14 +137,20 @@ function openRobotView(id) {
   api.getJson(`/v1/robots/${enc(id)}/health`, view.abort.signal)
     .then((j) => { r.health = parseHealth(j); onRobotHealth(r); })
     .catch(reportFetchError);
-  refreshSatellites(true);
+  const v = view;
+  api.getJson(`/v1/robots/${enc(id)}/satellites`, v.abort.signal)
+    .then((j) => {
+      const sats = parseSatellites(j);
+      // The stream may already have drawn a newer epoch: never go back to an older one.
+      if (view === v && (v.satTNs === undefined || v.satTNs === null || (sats.tNs !== null && sats.tNs > v.satTNs))) drawSatellites(sats);
+    })
+    .catch(reportFetchError);
   refreshImage(true);
 }
 
 function closeRobotView() {
   if (!view) return;
   view.abort.abort();
-  clearTimeout(view.satTimer);
   clearTimeout(view.imageTimer);
   $('sky-image').removeAttribute('src');
   view = null;
@@ -172,7 +180,6 @@ function onRobotPose(r) {
   }
   $('gt-note').textContent = view.traj.gt.length ? '' : '(not provided by the API)';
   $('traj-frame').textContent = p.frame === 'local' ? 'local frame (not yet GNSS-anchored)' : p.frame === 'enu' ? 'ENU of the anchor' : '';
-  refreshSatellites(false);
   refreshImage(false);
 }
 
@@ -209,23 +216,6 @@ function onRobotHealth(r) {
     view.lastSolveT = t;
     view.tsSolve.push(t, [solveMs]);
   }
-}
-
-// Throttled, never overlapping: the stream says "new pose", we read the satellites of it.
-function refreshSatellites(now) {
-  if (!view || view.satBusy) return;
-  const wait = now ? 0 : view.lastSatFetch + SAT_REFRESH_MS - Date.now();
-  if (wait > 0) {
-    if (!view.satTimer) view.satTimer = setTimeout(() => { if (view) { view.satTimer = null; refreshSatellites(true); } }, wait);
-    return;
-  }
-  const v = view;
-  v.satBusy = true;
-  v.lastSatFetch = Date.now();
-  api.getJson(`/v1/robots/${enc(v.id)}/satellites`, v.abort.signal)
-    .then((j) => { if (view === v) drawSatellites(parseSatellites(j)); })
-    .catch(reportFetchError)
-    .finally(() => { v.satBusy = false; });
 }
 
 function drawSatellites({ tNs, satellites, maskValid, maskReason }) {
@@ -292,6 +282,8 @@ function handleEvent(ev) {
     r.health = parseHealth(d.health || d);
     onRobotHealth(r);
     updateServerLevel();
+  } else if (type === 'satellites') {
+    if (view && view.id === r.id) drawSatellites(parseSatellites(d));
   }
   if (isNew) scheduleFleetRender();
 }
@@ -381,7 +373,7 @@ async function connect() {
     showError('cannot reach the server: ' + (e.message || e));
   }
   applyRoute();
-  if (!stream) stream = new api.EventStream('/v1/stream', { onEvent: handleEvent, onState: setStreamState }).start();
+  if (!stream) stream = new api.EventStream(STREAM_PATH, { onEvent: handleEvent, onState: setStreamState }).start();
 }
 
 async function loginWith(token) {
