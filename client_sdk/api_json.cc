@@ -110,7 +110,10 @@ void to_json(json& j, const RobotSummary& v) {
            {"last_seen_s", Num(v.last_seen_s)}};
 }
 
+void to_json(json& j, const TruthPoint& v) { j = json{{"t_ns", v.t_ns}, {"p_ecef_m", Arr(v.p_ecef_m)}}; }
+
 std::string ToJson(const Pose& v) { return json(v).dump(); }
+std::string ToJson(const GroundTruth& v) { return json{{"robot_id", v.robot_id}, {"points", v.points}}.dump(); }
 std::string ToJson(const SatelliteList& v) { return json(v).dump(); }
 std::string ToJson(const RobotHealth& v) { return json(v).dump(); }
 std::string ToJson(const ServiceHealth& v) { return json(v).dump(); }
@@ -288,6 +291,22 @@ SatelliteList DecodeSatelliteList(const json& j) {
 
 Result<SatelliteList> ParseSatellites(std::string_view body) {
   return Decode<SatelliteList>(body, [](const json& j) { return DecodeSatelliteList(j); });
+}
+
+Result<GroundTruth> ParseGroundTruth(std::string_view body) {
+  return Decode<GroundTruth>(body, [](const json& j) {
+    GroundTruth g;
+    g.robot_id = Str(j, "robot_id", "groundtruth");
+    const json& a = ArrayField(j, "points", "groundtruth");
+    for (size_t i = 0; i < a.size(); ++i) {
+      const std::string p = "groundtruth.points[" + std::to_string(i) + "]";
+      TruthPoint t;
+      t.t_ns = Int(a[i], "t_ns", p);
+      t.p_ecef_m = Arr<3>(a[i], "p_ecef_m", p);
+      g.points.push_back(t);
+    }
+    return g;
+  });
 }
 
 Result<RobotHealth> ParseRobotHealth(std::string_view body) {

@@ -117,6 +117,16 @@ struct SatelliteList {
   std::vector<Satellite> satellites;
 };
 
+// ---- Ground truth (replayed datasets that have it; evaluation and display only) ---------------
+struct TruthPoint {
+  int64_t t_ns = 0;
+  std::array<double, 3> p_ecef_m{};  // body position, WGS-84 ECEF
+};
+struct GroundTruth {
+  std::string robot_id;
+  std::vector<TruthPoint> points;    // oldest first, at most ~10 Hz
+};
+
 // ---- Robots -----------------------------------------------------------------------------------
 struct RobotSummary {
   std::string robot_id;

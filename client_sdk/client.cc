@@ -132,6 +132,11 @@ Result<SatelliteList> Client::satellites(const std::string& id) const {
   return GetAndParse<SatelliteList>(*this, "/v1/robots/" + EncodePath(id) + "/satellites", ParseSatellites);
 }
 
+Result<GroundTruth> Client::groundtruth(const std::string& id) const {
+  if (id.empty()) return Error{ErrorKind::kInvalidArgument, 0, "", "robot id is empty"};
+  return GetAndParse<GroundTruth>(*this, "/v1/robots/" + EncodePath(id) + "/groundtruth", ParseGroundTruth);
+}
+
 Result<RobotHealth> Client::health(const std::string& id) const {
   if (id.empty()) return Error{ErrorKind::kInvalidArgument, 0, "", "robot id is empty"};
   return GetAndParse<RobotHealth>(*this, "/v1/robots/" + EncodePath(id) + "/health", ParseRobotHealth);

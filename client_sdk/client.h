@@ -35,6 +35,8 @@ class Client {
   Result<std::vector<RobotSummary>> robots() const;
   Result<Pose> pose(const std::string& robot_id) const;
   Result<SatelliteList> satellites(const std::string& robot_id) const;
+  // Ground truth the robot's replay published (404 NO_DATA when it has none).
+  Result<GroundTruth> groundtruth(const std::string& robot_id) const;
   Result<RobotHealth> health(const std::string& robot_id) const;
   Result<ServiceHealth> health() const;
 

@@ -4,7 +4,7 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-set(SKYGVINS_IDL_NAMES dds_common dds_imu dds_image dds_features dds_gnss)
+set(SKYGVINS_IDL_NAMES dds_common dds_imu dds_image dds_features dds_gnss dds_truth)
 set(gen_dir ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(gen_sources "")
 set(idl_files "")

@@ -40,6 +40,7 @@ constexpr std::array<StreamInfo, kNumStreams> kStreams = {{
     {"eph_kepler", "skygvins/eph_kepler", "skygvins_ephemeris_writer", "skygvins_ephemeris_reader"},
     {"eph_glonass", "skygvins/eph_glonass", "skygvins_ephemeris_writer", "skygvins_ephemeris_reader"},
     {"iono", "skygvins/iono", "skygvins_ephemeris_writer", "skygvins_ephemeris_reader"},
+    {"groundtruth", "skygvins/groundtruth", "skygvins_stream_writer", "skygvins_stream_reader"},
 }};
 
 const StreamInfo& Info(Stream s) { return kStreams[static_cast<size_t>(s)]; }
@@ -54,6 +55,7 @@ fdds::TopicDataType* NewType(Stream s) {
     case Stream::kKeplerEph: return new skygvins_dds::KeplerEphemerisPubSubType();
     case Stream::kGlonassEph: return new skygvins_dds::GlonassEphemerisPubSubType();
     case Stream::kIono: return new skygvins_dds::KlobucharIonoPubSubType();
+    case Stream::kGroundTruth: return new skygvins_dds::GroundTruthPosePubSubType();
   }
   return nullptr;
 }

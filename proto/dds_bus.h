@@ -18,6 +18,7 @@
 #include "dds_gnssPubSubTypes.h"
 #include "dds_imagePubSubTypes.h"
 #include "dds_imuPubSubTypes.h"
+#include "dds_truthPubSubTypes.h"
 
 namespace skygvins::dds {
 
@@ -38,8 +39,9 @@ std::string ValidateBusOptions(const BusOptions& o);
 // The embedded copy of proto/qos/skygvins_qos.xml (generated at build time).
 const char* EmbeddedQosXml();
 
-enum class Stream { kImu, kImage, kFeatures, kSkyImage, kGnssObs, kKeplerEph, kGlonassEph, kIono };
-inline constexpr int kNumStreams = 8;
+// kGroundTruth: evaluation only (replayed datasets); never fed to an estimator.
+enum class Stream { kImu, kImage, kFeatures, kSkyImage, kGnssObs, kKeplerEph, kGlonassEph, kIono, kGroundTruth };
+inline constexpr int kNumStreams = 9;
 const char* TopicName(Stream s);    // "skygvins/imu", ...
 const char* StreamName(Stream s);   // "imu", "image", "features", "sky_image", "gnss_obs", ...
 
@@ -53,6 +55,7 @@ template <> struct StreamOf<skygvins_dds::GnssObsEpoch> { static constexpr Strea
 template <> struct StreamOf<skygvins_dds::KeplerEphemeris> { static constexpr Stream value = Stream::kKeplerEph; };
 template <> struct StreamOf<skygvins_dds::GlonassEphemeris> { static constexpr Stream value = Stream::kGlonassEph; };
 template <> struct StreamOf<skygvins_dds::KlobucharIono> { static constexpr Stream value = Stream::kIono; };
+template <> struct StreamOf<skygvins_dds::GroundTruthPose> { static constexpr Stream value = Stream::kGroundTruth; };
 
 // Wall clock (CLOCK_REALTIME) in ns, as written into StampHeader::publish_ns.
 int64_t WallClockNs();

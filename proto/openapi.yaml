@@ -97,6 +97,24 @@ paths:
         "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
+  /v1/robots/{robot_id}/groundtruth:
+    parameters: [{$ref: "#/components/parameters/RobotId"}]
+    get:
+      summary: Ground truth the robot's replay published (replayed datasets only; never used by the estimator)
+      description: |
+        Body positions in ECEF, oldest first, at most ~10 Hz, the newest 6000 kept by the server.
+        `since_ns` returns only the points after that time (increments for a live view). 404
+        `NO_GROUND_TRUTH` when the robot has published none (a real robot never does).
+      parameters:
+        - name: since_ns
+          in: query
+          required: false
+          schema: {type: integer, minimum: 0}
+      responses:
+        "200": {description: ground truth, content: {application/json: {schema: {$ref: "#/components/schemas/GroundTruth"}}}}
+        "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
   /v1/robots/{robot_id}/sky.png:
     parameters: [{$ref: "#/components/parameters/RobotId"}]
     get:
@@ -251,6 +269,19 @@ components:
         mask_valid: {type: boolean}
         mask_reason: {type: string}
         satellites: {type: array, items: {$ref: "#/components/schemas/Satellite"}}
+    GroundTruth:
+      type: object
+      required: [robot_id, points]
+      properties:
+        robot_id: {$ref: "#/components/schemas/RobotIdString"}
+        points:
+          type: array
+          items:
+            type: object
+            required: [t_ns, p_ecef_m]
+            properties:
+              t_ns: {type: integer}
+              p_ecef_m: {$ref: "#/components/schemas/Vec3"}
     HealthComponent:
       type: object
       required: [name, level, message, values]

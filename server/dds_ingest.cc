@@ -68,6 +68,16 @@ class Listener final : public ListenerBase {
       robot->CountReject(ValidRobotId(sensor_id) ? sensor_id : "_invalid", kStream, RejectName(v.reason), v.message);
       return;
     }
+    if constexpr (kStream == dds::Stream::kGroundTruth) {  // display only: never to the estimator
+      robot->AddTruth(h.stamp_ns(), {s.p_ecef_m().x(), s.p_ecef_m().y(), s.p_ecef_m().z()}, h.seq());
+    } else {
+      Enqueue(*robot, std::move(s), sensor_id);
+    }
+  }
+
+  void Enqueue(Robot& robot, T&& s, const std::string& sensor_id) {
+    constexpr dds::Stream kStream = dds::StreamOf<T>::value;
+    const auto& h = s.header();
     IngestSample in;
     in.stream = kStream;
     in.sensor_id = sensor_id;
@@ -76,7 +86,7 @@ class Listener final : public ListenerBase {
     in.seq = h.seq();
     in.received = std::chrono::steady_clock::now();
     in.payload = Wrap(std::move(s));
-    robot->Offer(std::move(in));
+    robot.Offer(std::move(in));
   }
 
   Fleet* fleet_;
@@ -111,7 +121,8 @@ std::unique_ptr<DdsIngest> DdsIngest::Start(const ServerConfig& config, Fleet* f
       !add(dds::Stream::kGnssObs, std::make_unique<Listener<skygvins_dds::GnssObsEpoch>>(fleet)) ||
       !add(dds::Stream::kKeplerEph, std::make_unique<Listener<skygvins_dds::KeplerEphemeris>>(fleet)) ||
       !add(dds::Stream::kGlonassEph, std::make_unique<Listener<skygvins_dds::GlonassEphemeris>>(fleet)) ||
-      !add(dds::Stream::kIono, std::make_unique<Listener<skygvins_dds::KlobucharIono>>(fleet))) {
+      !add(dds::Stream::kIono, std::make_unique<Listener<skygvins_dds::KlobucharIono>>(fleet)) ||
+      !add(dds::Stream::kGroundTruth, std::make_unique<Listener<skygvins_dds::GroundTruthPose>>(fleet))) {
     return nullptr;
   }
   return in;

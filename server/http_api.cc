@@ -270,6 +270,25 @@ struct HttpApi::Impl {
     svr.Get(R"(/v1/robots/([^/]+)/satellites)", [this](const httplib::Request& req, httplib::Response& res) {
       if (auto r = RobotOr404(req, res)) res.set_content(r->View()->satellites_json, kJson);
     });
+    // Ground truth of replayed datasets, for display next to the estimate; ?since_ns= for increments.
+    svr.Get(R"(/v1/robots/([^/]+)/groundtruth)", [this](const httplib::Request& req, httplib::Response& res) {
+      int64_t since = 0;
+      for (const auto& [k, v] : req.params) {
+        if (k != "since_ns") return SendError(res, 400, "BAD_REQUEST", "unknown query parameter '" + k.substr(0, 64) + "'");
+        if (v.empty() || v.size() > 19 || v.find_first_not_of("0123456789") != std::string::npos) {
+          return SendError(res, 400, "BAD_REQUEST", "since_ns: expected a non-negative integer (ns), got '" + v.substr(0, 32) + "'");
+        }
+        since = std::stoll(v);
+      }
+      auto r = RobotOr404(req, res);
+      if (!r) return;
+      api::GroundTruth g;
+      g.robot_id = r->id();
+      if (!r->Truth(since, &g.points)) {
+        return SendError(res, 404, "NO_GROUND_TRUTH", "robot '" + r->id() + "' has published no ground truth (only replayed datasets do)");
+      }
+      res.set_content(api::ToJson(g), kJson);
+    });
     svr.Get(R"(/v1/robots/([^/]+)/health)", [this](const httplib::Request& req, httplib::Response& res) {
       if (auto r = RobotOr404(req, res)) res.set_content(r->View()->health_json, kJson);
     });

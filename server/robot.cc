@@ -56,19 +56,42 @@ void Robot::Stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-bool Robot::Offer(IngestSample&& s) {
-  const size_t i = static_cast<size_t>(s.stream);
+void Robot::CountArrival(dds::Stream stream, uint32_t seq, int64_t publish_ns) {
+  const size_t i = static_cast<size_t>(stream);
   auto& c = counters_[i];
   c.received++;
   c.last_seen_ns = SteadyNs(SteadyClock::now());
-  if (s.publish_ns > 0) AtomicMax(c.transit_max_ns, dds::WallClockNs() - s.publish_ns);
+  if (publish_ns > 0) AtomicMax(c.transit_max_ns, dds::WallClockNs() - publish_ns);
   if (have_seq_[i].exchange(true)) {
-    const uint32_t prev = last_seq_[i].exchange(s.seq);
-    const uint32_t gap = s.seq - prev;  // unsigned: wraps correctly
+    const uint32_t prev = last_seq_[i].exchange(seq);
+    const uint32_t gap = seq - prev;  // unsigned: wraps correctly
     if (gap > 1 && gap < (1u << 20)) c.lost += gap - 1;
   } else {
-    last_seq_[i] = s.seq;
+    last_seq_[i] = seq;
   }
+}
+
+void Robot::AddTruth(int64_t t_ns, const std::array<double, 3>& p_ecef_m, uint32_t seq) {
+  CountArrival(dds::Stream::kGroundTruth, seq, 0);
+  std::lock_guard<std::mutex> lock(truth_mu_);
+  has_truth_ = true;
+  if (!truth_.empty() && t_ns <= truth_.back().t_ns) return;
+  truth_.push_back(api::TruthPoint{t_ns, p_ecef_m});
+  while (truth_.size() > kTruthCapacity) truth_.pop_front();
+}
+
+bool Robot::Truth(int64_t since_ns, std::vector<api::TruthPoint>* out) const {
+  std::lock_guard<std::mutex> lock(truth_mu_);
+  auto it = std::upper_bound(truth_.begin(), truth_.end(), since_ns,
+                             [](int64_t t, const api::TruthPoint& p) { return t < p.t_ns; });
+  out->assign(it, truth_.end());
+  return has_truth_;
+}
+
+bool Robot::Offer(IngestSample&& s) {
+  const size_t i = static_cast<size_t>(s.stream);
+  auto& c = counters_[i];
+  CountArrival(s.stream, s.seq, s.publish_ns);
   const std::string sensor = s.sensor_id;
   const dds::Stream stream = s.stream;
   const bool heavy = s.heavy();
@@ -187,7 +210,8 @@ api::HealthComponent Robot::IngestHealth(SteadyClock::time_point now) const {
     dropped += k.dropped.load();
     lost += k.lost.load();
     if (k.received.load() > 0 && i != static_cast<size_t>(dds::Stream::kKeplerEph) &&
-        i != static_cast<size_t>(dds::Stream::kGlonassEph) && i != static_cast<size_t>(dds::Stream::kIono)) {
+        i != static_cast<size_t>(dds::Stream::kGlonassEph) && i != static_cast<size_t>(dds::Stream::kIono) &&
+        i != static_cast<size_t>(dds::Stream::kGroundTruth)) {
       const double age = static_cast<double>(SteadyNs(now) - k.last_seen_ns.load()) * 1e-9;
       newest_age = std::min(newest_age, age);
       const std::string n = dds::StreamName(static_cast<dds::Stream>(i));

@@ -6,6 +6,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -91,8 +92,16 @@ class Robot {
   std::vector<double> Latencies() const;
   double last_solve_ms() const { return last_solve_ms_.load(); }
 
+  // Ground truth a replay publishes (reader threads; never reaches the estimator). Bounded: the
+  // newest kTruthCapacity points are kept; a point not newer than the last one is dropped.
+  static constexpr size_t kTruthCapacity = 6000;  // 10 min at the replay's 10 Hz
+  void AddTruth(int64_t t_ns, const std::array<double, 3>& p_ecef_m, uint32_t seq);
+  // Points with t_ns > since_ns, oldest first; false when this robot never published truth.
+  bool Truth(int64_t since_ns, std::vector<api::TruthPoint>* out) const;
+
  private:
   void Run();
+  void CountArrival(dds::Stream stream, uint32_t seq, int64_t publish_ns);
   void Feed(IngestSample&& s);
   void Publish(SteadyClock::time_point now);
   api::HealthComponent IngestHealth(SteadyClock::time_point now) const;
@@ -115,6 +124,9 @@ class Robot {
   SteadyClock::time_point last_reject_time_{};
   std::atomic<int64_t> reorder_forced_{0};
   std::atomic<double> last_solve_ms_{0};
+  mutable std::mutex truth_mu_;
+  std::deque<api::TruthPoint> truth_;
+  bool has_truth_ = false;
 
   // Worker-thread state.
   int64_t newest_stamp_ns_ = 0;

@@ -234,4 +234,17 @@ Verdict Validate(const skygvins_dds::KlobucharIono& s) {
   return {};
 }
 
+Verdict Validate(const skygvins_dds::GroundTruthPose& s) {
+  if (Verdict v = Header(s.header(), "groundtruth"); !v.ok()) return v;
+  const auto& p = s.p_ecef_m();
+  SG_FINITE(p.x(), "groundtruth.p_ecef_m.x");
+  SG_FINITE(p.y(), "groundtruth.p_ecef_m.y");
+  SG_FINITE(p.z(), "groundtruth.p_ecef_m.z");
+  // A robot near the Earth's surface: WGS-84 semi-minor axis 6356.752 km, semi-major 6378.137 km
+  // (NIMA TR8350.2); we accept 6300..6500 km from the geocentre (deep mines to high aircraft).
+  const double n = std::sqrt(p.x() * p.x() + p.y() * p.y() + p.z() * p.z());
+  if (n < 6.3e6 || n > 6.5e6) return Fail(Reject::kInvalidValue, "groundtruth.p_ecef_m: " + Num(n) + " m from the geocentre, not near the Earth's surface");
+  return {};
+}
+
 }  // namespace skygvins::server

@@ -10,6 +10,7 @@
 #include "dds_gnssPubSubTypes.h"
 #include "dds_imagePubSubTypes.h"
 #include "dds_imuPubSubTypes.h"
+#include "dds_truthPubSubTypes.h"
 
 namespace skygvins::server {
 
@@ -51,5 +52,6 @@ Verdict Validate(const skygvins_dds::GnssObsEpoch& s);
 Verdict Validate(const skygvins_dds::KeplerEphemeris& s);
 Verdict Validate(const skygvins_dds::GlonassEphemeris& s);
 Verdict Validate(const skygvins_dds::KlobucharIono& s);
+Verdict Validate(const skygvins_dds::GroundTruthPose& s);
 
 }  // namespace skygvins::server

@@ -61,7 +61,7 @@ def main():
     print("%-8s %10s %10s %8s %6s %8s %10s %10s" % ("robot", "published", "received", "dropped", "lost", "refused", "lat p50", "lat p99"))
     for n in names:
         lab = '{robot="%s",stream="%s"}'
-        streams = ("imu", "image", "features", "sky_image", "gnss_obs", "eph_kepler", "eph_glonass", "iono")
+        streams = ("imu", "image", "features", "sky_image", "gnss_obs", "eph_kepler", "eph_glonass", "iono", "groundtruth")
         rec = sum(m.get(("skygvins_samples_received_total", lab % (n, s)), 0) for s in streams)
         drop = sum(m.get(("skygvins_samples_dropped_total", lab % (n, s)), 0) for s in streams)
         lost = sum(m.get(("skygvins_samples_lost_total", lab % (n, s)), 0) for s in streams)

@@ -1,6 +1,6 @@
 """Dependency-free Python client of the skygvins-server JSON API (standard library only).
 
-Same calls as the C++ SDK: robots(), pose(id), satellites(id), health(id=None), stream().
+Same calls as the C++ SDK: robots(), pose(id), satellites(id), groundtruth(id), health(id=None), stream().
 Errors are values: every call returns (value, None) or (None, ApiError); nothing raises on a down,
 slow or garbage-speaking server. Idempotent GETs retry on network errors, timeouts, 429 and 5xx
 with exponential backoff and full jitter, honouring Retry-After.
@@ -78,6 +78,19 @@ def _check_sats(s):
         err = _require(sat, "satellites[%d]" % i, _SAT)
         if err:
             return err
+    return None
+
+
+def _check_truth(g):
+    err = _require(g, "groundtruth", [("robot_id", (str,)), ("points", (list,))])
+    if err:
+        return err
+    for i, q in enumerate(g["points"]):
+        err = _require(q, "groundtruth.points[%d]" % i, [("t_ns", (int,)), ("p_ecef_m", (list,))])
+        if err:
+            return err
+        if len(q["p_ecef_m"]) != 3 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in q["p_ecef_m"]):
+            return ApiError("PARSE", "groundtruth.points[%d].p_ecef_m: expected 3 numbers" % i)
     return None
 
 
@@ -198,6 +211,13 @@ class Client:
         if not robot_id:
             return None, ApiError("INVALID_ARGUMENT", "robot id is empty")
         return self._get_json("/v1/robots/%s/satellites" % urllib.parse.quote(robot_id, safe=""), _check_sats)
+
+    def groundtruth(self, robot_id, since_ns=None):
+        """Ground truth a replay published for the robot (ECEF points); 404 NO_GROUND_TRUTH if none."""
+        if not robot_id:
+            return None, ApiError("INVALID_ARGUMENT", "robot id is empty")
+        q = "" if since_ns is None else "?since_ns=%d" % since_ns
+        return self._get_json("/v1/robots/%s/groundtruth%s" % (urllib.parse.quote(robot_id, safe=""), q), _check_truth)
 
     def health(self, robot_id=None):
         if robot_id is None:

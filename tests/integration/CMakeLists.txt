@@ -15,8 +15,8 @@ add_custom_command(OUTPUT ${openapi_json}
 add_custom_target(openapi_json ALL DEPENDS ${openapi_json})
 
 if(TARGET skygvins-server)
-  # shm here; `--transport udp` runs the same test over loopback UDP.
-  foreach(transport shm)
+  # Shared memory, and the same test over loopback UDP (127.0.0.1 only, random domain; ~15 s).
+  foreach(transport shm udp)
     add_test(NAME integration.service_${transport}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/service_test.py --bin ${PROJECT_BINARY_DIR}
               --data ${PROJECT_BINARY_DIR}/testdata --spec ${openapi_json} --transport ${transport}

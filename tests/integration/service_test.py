@@ -267,6 +267,32 @@ class ServiceTest(unittest.TestCase):
             print("%s: %d poses, max error %.2f m, median sigma %.2f m" % (
                 robot, len(errors), max(e for e, _ in errors), sorted(s for _, s in errors)[len(errors) // 2]))
 
+    def test_2b_ground_truth_endpoint(self):
+        # The replay publishes groundtruth.tum at 10 Hz in ECEF; the server serves it unchanged.
+        anchor, truth = read_anchor(self.alpha_dir), read_truth(self.alpha_dir)
+        by_t = {r[0]: r[1:] for r in truth}
+        g = self.wait_for("ground truth of alpha", lambda: (lambda r: r[0] if r[0] and len(r[0]["points"]) >= 20 else None)(
+            self.py.groundtruth("alpha")), 30)
+        self.get_json("/v1/robots/alpha/groundtruth")  # checked against openapi.yaml
+        ts = [q["t_ns"] for q in g["points"]]
+        self.assertEqual(ts, sorted(set(ts)))
+        self.assertTrue(all(b - a >= 100_000_000 for a, b in zip(ts, ts[1:])), "at most 10 Hz")
+        compared = 0
+        for q in g["points"]:
+            if q["t_ns"] in by_t:  # first pass of the looping replay: the dataset's own times
+                enu = ecef_to_enu(q["p_ecef_m"], anchor)
+                self.assertLess(max(abs(enu[i] - by_t[q["t_ns"]][i]) for i in range(3)), 1e-3, q)
+                compared += 1
+        self.assertGreaterEqual(compared, 20)
+        since = ts[len(ts) // 2]
+        later, err = self.py.groundtruth("alpha", since_ns=since)
+        self.assertIsNone(err)
+        self.assertTrue(later["points"] and all(q["t_ns"] > since for q in later["points"]))
+        for bad in ("/v1/robots/alpha/groundtruth?since_ns=-1", "/v1/robots/alpha/groundtruth?since_ns=abc",
+                    "/v1/robots/alpha/groundtruth?x=1"):
+            status, _, _ = self.raw("GET", bad)
+            self.assertEqual(status, 400, bad)
+
     def test_3_satellite_verdicts(self):
         truth = read_los_truth(self.alpha_dir)
         sats = self.wait_for("satellites", lambda: (lambda r: r[0] if r[0] and r[0]["satellites"] else None)(self.py.satellites("alpha")), 30)

@@ -2,7 +2,8 @@
 // served by a running skygvins-server, and checks what an operator would see:
 //  - the fleet view lists every expected robot with a live pose (the event stream is open and its
 //    event count grows; the pose age stays small), and clicking a robot opens its view;
-//  - the robot view draws the trajectory, the sky plot, the sky image, health and time series;
+//  - the robot view draws the trajectory with the replay's ground truth next to it, the sky plot,
+//    the sky image, health and time series;
 //  - the sky plot shows, for the same epoch, exactly the NLOS (and LOS/out-of-view/unknown, used)
 //    satellites that the API's /v1/robots/{id}/satellites reports;
 //  - a wrong token gets the login form with the server's 401, and no data;
@@ -128,6 +129,21 @@ try {
   await sleep(1500);
   const p1 = Number(await page.$eval('canvas.trajectory', (c) => c.dataset.points));
   check(p1 > p0, `trajectory grows live (${p0} -> ${p1} points)`);
+  // Ground truth of the replayed dataset (/v1/robots/{id}/groundtruth, in ECEF) drawn in the
+  // estimate's ENU frame: it grows, and the latest estimate lies near it (a frame or axis mix-up
+  // would put them kilometres apart; the simulated SPP-level estimate is within metres).
+  const g0 = await until('ground-truth points', async () => Number(await page.$eval('canvas.trajectory', (c) => c.dataset.gtPoints || 0)) >= 2 &&
+    Number(await page.$eval('canvas.trajectory', (c) => c.dataset.gtPoints)));
+  const gtOffset = await until('estimate vs truth distance', async () => {
+    const v = await page.$eval('canvas.trajectory', (c) => c.dataset.gtOffsetM);
+    return v === undefined ? null : Number(v);
+  });
+  await sleep(1500);
+  const g1 = Number(await page.$eval('canvas.trajectory', (c) => c.dataset.gtPoints));
+  check(g1 > g0, `ground truth grows live (${g0} -> ${g1} points)`);
+  check(Number.isFinite(gtOffset) && gtOffset < 30, `latest estimate ${gtOffset} m from the ground truth (horizontal, < 30 m)`);
+  const apiTruth = await api(`/v1/robots/${encodeURIComponent(args.robot)}/groundtruth`);
+  check(Array.isArray(apiTruth.points) && apiTruth.points.length >= g0, `API ground truth has ${apiTruth.points.length} points (page drew ${g0})`);
   const comps = await page.$$eval('#health-table tbody tr', (rs) => rs.map((r) => [r.cells[0].textContent, r.cells[1].textContent, r.cells[2].textContent]));
   const apiHealth = await api(`/v1/robots/${encodeURIComponent(args.robot)}/health`);
   const apiComps = apiHealth.components ? (Array.isArray(apiHealth.components) ? apiHealth.components.map((c) => c.name ?? c.component) : Object.keys(apiHealth.components)) : [];

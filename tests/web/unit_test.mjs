@@ -4,7 +4,7 @@
 import test from 'node:test';
 import assert from 'node:assert/strict';
 import { SseParser } from '../../web/js/api.js';
-import { parsePose, parseSatellites, parseHealth, robotList, worstLevel, findValue } from '../../web/js/model.js';
+import { parsePose, parseSatellites, parseHealth, robotList, worstLevel, findValue, parseGroundTruth, llaToEcef, ecefToEnu } from '../../web/js/model.js';
 import { project } from '../../web/js/skyplot.js';
 
 function parseAll(chunks) {
@@ -105,4 +105,25 @@ test('sky plot projection: zenith at the centre, north up, east right, horizon a
   close(project(90, 0), [100, 0]);
   close(project(180, 45), [0, 50]);
   close(project(270, -10), [-100, 0]);  // below the horizon: drawn on the rim
+});
+
+test('ground truth: points parsed, malformed ones skipped; ECEF -> ENU at the anchor', () => {
+  const g = parseGroundTruth({ robot_id: 'r1', points: [{ t_ns: 1, p_ecef_m: [1, 2, 3] }, { t_ns: 2, p_ecef_m: [1, 'x', 3] }, { p_ecef_m: [1, 2, 3] }] });
+  assert.deepEqual(g, [{ tNs: 1, ecef: [1, 2, 3] }]);
+  assert.deepEqual(parseGroundTruth(null), []);
+  // WGS-84 equator/prime meridian and pole (exact by definition of the ellipsoid).
+  assert.deepEqual(llaToEcef([0, 0, 0]).map((x) => Math.round(x)), [6378137, 0, 0]);
+  assert.ok(Math.abs(llaToEcef([90, 0, 0])[2] - 6356752.314) < 1e-3);
+  const anchor = [31.03, 121.44, 10];
+  const zero = ecefToEnu(llaToEcef(anchor), anchor);
+  assert.ok(zero.every((x) => Math.abs(x) < 1e-6), String(zero));
+  // 100 m up along the local vertical, and a point north of the anchor: positive north, ~no east.
+  const up = ecefToEnu(llaToEcef([31.03, 121.44, 110]), anchor);
+  assert.ok(Math.abs(up[2] - 100) < 1e-6 && Math.hypot(up[0], up[1]) < 1e-6, String(up));
+  const north = ecefToEnu(llaToEcef([31.031, 121.44, 10]), anchor);
+  assert.ok(Math.abs(north[0]) < 1e-6 && Math.abs(north[1] - 110.86) < 0.1, String(north));  // ~110.86 m per 0.001 deg at 31 deg
+});
+
+test('pose: anchor_lla is read for drawing ground truth in the estimate frame', () => {
+  assert.deepEqual(parsePose(apiPose).anchorLla, [22.3, 114.1, 0]);
 });

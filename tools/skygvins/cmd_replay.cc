@@ -1,7 +1,8 @@
 // skygvins replay --dataset DIR --robot-id ID [--rate X] [--loop] [options]
 // Publishes a dataset folder over Fast DDS with its original timing (or scaled by --rate), as one
 // robot of a fleet: IMU, feature-track frames, sky images and GNSS epochs on the best-effort
-// streams, broadcast ephemerides once on the reliable, transient-local topics.
+// streams, broadcast ephemerides once on the reliable, transient-local topics, and the dataset's
+// ground truth (groundtruth.tum, decimated to 10 Hz, in ECEF) on its own topic for display only.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -19,6 +20,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "estimator/common/geodesy.h"
 #include "estimator/gnss/gnss_time.h"
 #include "estimator/gnss/rinex_nav.h"
 #include "estimator/gnss/rinex_obs.h"
@@ -38,16 +40,17 @@ void OnSignal(int) { g_stop = true; }
 int Usage() {
   std::cerr << "usage: skygvins replay --dataset DIR --robot-id ID [--rate X] [--loop]\n"
                "         [--domain N] [--transport shm|udp|shm+udp] [--interface ADDR]...\n"
-               "         [--wait-subscriber S] [--duration S] [--no-sky] [--no-gnss] [--quiet]\n"
+               "         [--wait-subscriber S] [--duration S] [--no-sky] [--no-gnss] [--no-truth] [--quiet]\n"
                "  --rate X             playback speed (1 = original timing; 0 = as fast as possible)\n"
                "  --loop               restart at the end, timestamps continuing\n"
                "  --wait-subscriber S  wait up to S seconds for a subscriber before publishing (default 10)\n"
                "  --duration S         stop after S seconds of dataset time\n"
+               "  --no-truth           do not publish groundtruth.tum (published at 10 Hz when present)\n"
                "  DDS: loopback/shared memory only by default (domain 0, shm+udp on 127.0.0.1)\n";
   return 2;
 }
 
-enum class Kind { kImu, kFeatures, kSky, kGnss };
+enum class Kind { kImu, kFeatures, kSky, kGnss, kTruth };
 struct Event {
   int64_t t_ns;
   Kind kind;
@@ -209,7 +212,7 @@ class SkyPrefetch {
 int RunReplay(int argc, char** argv) {
   std::string dir, robot;
   double rate = 1.0, wait_s = 10.0, duration_s = -1;
-  bool loop = false, sky = true, gnss_on = true, quiet = false;
+  bool loop = false, sky = true, gnss_on = true, truth_on = true, quiet = false;
   dds::BusOptions bus;
   bool interfaces_given = false;
   for (int i = 1; i < argc; ++i) {
@@ -236,6 +239,7 @@ int RunReplay(int argc, char** argv) {
       else if (a == "--duration") duration_s = std::stod(need());
       else if (a == "--no-sky") sky = false;
       else if (a == "--no-gnss") gnss_on = false;
+      else if (a == "--no-truth") truth_on = false;
       else if (a == "--quiet") quiet = true;
       else if (a == "-h" || a == "--help") return Usage();
       else { std::cerr << "replay: unknown argument " << a << "\n"; return Usage(); }
@@ -282,11 +286,26 @@ int RunReplay(int argc, char** argv) {
     frames.emplace_back(i, j);
     i = j;
   }
+  // Ground truth (T_w_b in the ENU frame of the dataset anchor) as ECEF positions, one per 100 ms.
+  std::vector<std::pair<int64_t, Eigen::Vector3d>> truth;
+  const std::string truth_path = dir + "/" + dataset::kGroundTruthFile;
+  if (truth_on && std::ifstream(truth_path).good()) {
+    std::vector<dataset::StampedPose> poses;
+    if (!dataset::ReadTum(truth_path, &poses, &error)) { std::cerr << "replay: " << error << "\n"; return 1; }
+    constexpr double kDegToRad = M_PI / 180.0;
+    const Eigen::Vector3d anchor = LlaToEcef(Lla{ds.info.anchor_lat_deg * kDegToRad, ds.info.anchor_lon_deg * kDegToRad, ds.info.anchor_height_m});
+    constexpr int64_t kTruthPeriodNs = 100'000'000;
+    for (const auto& p : poses) {
+      if (!truth.empty() && p.t_ns < truth.back().first + kTruthPeriodNs) continue;
+      truth.emplace_back(p.t_ns, EnuToEcef(p.p, anchor));
+    }
+  }
   std::vector<Event> timeline;
   for (size_t i = 0; i < ds.imu.size(); ++i) timeline.push_back({ds.imu[i].t_ns, Kind::kImu, i});
   for (size_t i = 0; i < frames.size(); ++i) timeline.push_back({ds.tracks[frames[i].first].t_ns, Kind::kFeatures, i});
   if (sky) for (size_t i = 0; i < ds.sky_images.size(); ++i) timeline.push_back({ds.sky_images[i].t_ns, Kind::kSky, i});
   for (size_t i = 0; i < epochs.size(); ++i) timeline.push_back({epochs[i].time.gpst_ns(), Kind::kGnss, i});
+  for (size_t i = 0; i < truth.size(); ++i) timeline.push_back({truth[i].first, Kind::kTruth, i});
   std::stable_sort(timeline.begin(), timeline.end(), [](const Event& a, const Event& b) { return a.t_ns < b.t_ns; });
   if (timeline.empty()) { std::cerr << "replay: " << dir << ": nothing to publish\n"; return 1; }
 
@@ -300,7 +319,8 @@ int RunReplay(int argc, char** argv) {
   fdds::DataWriter* w_kep = w_obs ? b->MakeWriter(dds::Stream::kKeplerEph, &error) : nullptr;
   fdds::DataWriter* w_glo = w_kep ? b->MakeWriter(dds::Stream::kGlonassEph, &error) : nullptr;
   fdds::DataWriter* w_iono = w_glo ? b->MakeWriter(dds::Stream::kIono, &error) : nullptr;
-  if (w_iono == nullptr) { std::cerr << "replay: " << error << "\n"; return 1; }
+  fdds::DataWriter* w_truth = w_iono ? b->MakeWriter(dds::Stream::kGroundTruth, &error) : nullptr;
+  if (w_truth == nullptr) { std::cerr << "replay: " << error << "\n"; return 1; }
 
   const auto wait_until = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
   while (!g_stop && dds::Bus::MatchedReaders(w_imu) == 0 && std::chrono::steady_clock::now() < wait_until) {
@@ -335,7 +355,7 @@ int RunReplay(int argc, char** argv) {
   SkyPrefetch sky_cache(ds.sky_images);
   const dataset::CameraIntrinsics& fwd = ds.info.forward.intrinsics;
   std::map<int64_t, uint32_t> track_len;
-  uint32_t seq_imu = 0, seq_feat = 0, seq_sky = 0, seq_obs = 0;
+  uint32_t seq_imu = 0, seq_feat = 0, seq_sky = 0, seq_obs = 0, seq_truth = 0;
   int64_t published = 0, skipped_signals = 0;
   const int64_t t0 = timeline.front().t_ns;
   const int64_t span = timeline.back().t_ns - t0 + 5'000'000;  // next loop starts 5 ms after the end
@@ -404,6 +424,16 @@ int RunReplay(int argc, char** argv) {
         case Kind::kGnss: {
           auto m = ToDds(epochs[ev.index], nav, robot, shift, seq_obs++, &skipped_signals);
           w_obs->write(&m);
+          break;
+        }
+        case Kind::kTruth: {
+          skygvins_dds::GroundTruthPose m;
+          FillHeader(m.header(), robot, "truth", t, seq_truth++);
+          const Eigen::Vector3d& p = truth[ev.index].second;
+          m.p_ecef_m().x(p.x());
+          m.p_ecef_m().y(p.y());
+          m.p_ecef_m().z(p.z());
+          w_truth->write(&m);
           break;
         }
       }

@@ -1,7 +1,7 @@
 // Sky-GVINS operator dashboard: fleet view and robot view, kept live by the server's event
 // stream (/v1/stream). Routes: #/ (fleet) and #/robot/<id>.
 import * as api from './api.js';
-import { parsePose, parseHealth, parseSatellites, robotList, findValue, fmt, worstLevel } from './model.js';
+import { parsePose, parseHealth, parseSatellites, parseGroundTruth, ecefToEnu, robotList, findValue, fmt, worstLevel } from './model.js';
 import { SkyPlot } from './skyplot.js';
 import { TrajectoryPlot } from './trajectory.js';
 import { TimeSeries } from './timeseries.js';
@@ -11,6 +11,7 @@ const $ = (id) => document.getElementById(id);
 // is read once when a robot view opens, so the sky plot never waits for the first event.
 const STREAM_PATH = '/v1/stream?events=pose,health,satellites';
 const IMAGE_REFRESH_MS = 1000; // at most one sky.png per second
+const TRUTH_REFRESH_MS = 1000; // ground-truth increments (?since_ns=) at most once a second
 const enc = encodeURIComponent;
 
 const robots = new Map();  // id -> {id, pose, poseWallMs, health}
@@ -124,6 +125,7 @@ function openRobotView(id) {
     tsSats: new TimeSeries($('ts-sats'), [{ label: 'used', stroke: '#3ecf8e' }, { label: 'rejected', stroke: '#ff5d5d' }]),
     tsSolve: new TimeSeries($('ts-solve'), [{ label: 'solve time [ms]', stroke: '#f5b642' }]),
     satTNs: undefined,
+    gtEcef: [], gtEnu: [], gtAnchorKey: '', gtSince: 0, gtBusy: false, gtLastFetch: 0, gtTimer: null, gtMissing: false,
     lastImageFetch: 0, imageBusy: false, imageTimer: null,
     t0Ns: null, lastSolveT: null, abort: new AbortController(),
   };
@@ -146,12 +148,14 @@ function openRobotView(id) {
     })
     .catch(reportFetchError);
   refreshImage(true);
+  refreshTruth(true);
 }
 
 function closeRobotView() {
   if (!view) return;
   view.abort.abort();
   clearTimeout(view.imageTimer);
+  clearTimeout(view.gtTimer);
   $('sky-image').removeAttribute('src');
   view = null;
 }
@@ -171,16 +175,74 @@ function onRobotPose(r) {
   $('r-lla').textContent = p.lla ? `${p.lla[0].toFixed(7)}, ${p.lla[1].toFixed(7)}, ${p.lla[2].toFixed(1)}` : '—';
   $('r-sigma').textContent = fmt(p.sigmaH, 2);
   if (p.tNs !== view.lastPoseT) {
-    if (p.tNs !== null && view.lastPoseT != null && p.tNs < view.lastPoseT) {  // replay looped: start over
+    if (p.tNs !== null && view.lastPoseT != null && p.tNs < view.lastPoseT) {  // robot restarted: start over
       view.traj.clear();
       view.t0Ns = null;
+      Object.assign(view, { gtEcef: [], gtEnu: [], gtAnchorKey: '', gtSince: 0 });
     }
     view.lastPoseT = p.tNs;
     if (p.valid) view.traj.add(p.enu, p.gtEnu);
   }
-  $('gt-note').textContent = view.traj.gt.length ? '' : '(not provided by the API)';
+  updateTruthView(p);
   $('traj-frame').textContent = p.frame === 'local' ? 'local frame (not yet GNSS-anchored)' : p.frame === 'enu' ? 'ENU of the anchor' : '';
   refreshImage(false);
+  refreshTruth(false);
+}
+
+// Ground truth (replayed datasets only) comes in ECEF; it is drawn in the estimate's ENU frame
+// (the pose's anchor_lla), so it is shown only once the estimate is GNSS-anchored.
+function updateTruthView(p) {
+  const note = $('gt-note');
+  const canvas = view.traj.canvas;
+  if (view.gtMissing) { note.textContent = '(not published for this robot)'; return; }
+  if (!view.gtEcef.length) { note.textContent = '(none yet)'; return; }
+  if (!p || p.frame !== 'enu' || !p.anchorLla) { note.textContent = '(shown once the estimate is GNSS-anchored)'; return; }
+  const key = p.anchorLla.join(',');
+  if (key !== view.gtAnchorKey) { view.gtAnchorKey = key; view.gtEnu = []; }
+  for (let i = view.gtEnu.length; i < view.gtEcef.length; i++) view.gtEnu.push(ecefToEnu(view.gtEcef[i].ecef, p.anchorLla));
+  view.traj.setTruth(view.gtEnu);
+  note.textContent = '';
+  // Horizontal distance of the latest estimate from the truth at the nearest time (<= 150 ms away).
+  if (p.valid && p.enu && p.tNs !== null) {
+    let lo = 0, hi = view.gtEcef.length - 1;
+    while (lo < hi) { const mid = (lo + hi) >> 1; if (view.gtEcef[mid].tNs < p.tNs) lo = mid + 1; else hi = mid; }
+    let best = lo;
+    if (lo > 0 && Math.abs(view.gtEcef[lo - 1].tNs - p.tNs) < Math.abs(view.gtEcef[lo].tNs - p.tNs)) best = lo - 1;
+    if (Math.abs(view.gtEcef[best].tNs - p.tNs) <= 150e6) {
+      const g = view.gtEnu[best];
+      const d = Math.hypot(p.enu[0] - g[0], p.enu[1] - g[1]);
+      canvas.dataset.gtOffsetM = d.toFixed(2);
+      $('r-gt-offset').textContent = fmt(d, 2) + ' m';
+    }
+  }
+}
+
+function refreshTruth(now) {
+  if (!view || view.gtBusy || view.gtMissing) return;
+  const wait = now ? 0 : view.gtLastFetch + TRUTH_REFRESH_MS - Date.now();
+  if (wait > 0) {
+    if (!view.gtTimer) view.gtTimer = setTimeout(() => { if (view) { view.gtTimer = null; refreshTruth(true); } }, wait);
+    return;
+  }
+  const v = view;
+  v.gtBusy = true;
+  v.gtLastFetch = Date.now();
+  api.getJson(`/v1/robots/${enc(v.id)}/groundtruth` + (v.gtSince ? `?since_ns=${BigInt(Math.floor(v.gtSince))}` : ''), v.abort.signal)
+    .then((j) => {
+      if (view !== v) return;
+      const pts = parseGroundTruth(j).filter((q) => q.tNs > v.gtSince);
+      for (const q of pts) v.gtEcef.push(q);
+      if (v.gtEcef.length > 20000) { v.gtEcef.splice(0, v.gtEcef.length - 20000); v.gtEnu = []; v.gtAnchorKey = ''; }
+      if (pts.length) v.gtSince = pts[pts.length - 1].tNs;
+      const r = robots.get(v.id);
+      updateTruthView(r && r.pose);
+    })
+    .catch((e) => {
+      if (view !== v) return;
+      if (e instanceof api.ApiError && e.status === 404 && e.code === 'NO_GROUND_TRUTH') { v.gtMissing = true; updateTruthView(null); return; }
+      reportFetchError(e);
+    })
+    .finally(() => { v.gtBusy = false; });
 }
 
 function onRobotHealth(r) {

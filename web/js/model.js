@@ -61,7 +61,42 @@ export function parsePose(p) {
     lla: lla && lla.every((x) => x !== null) ? lla : null,
     sigmaH: horizontalSigma(p),
     gtEnu: gt ? (vec3(first(gt, ['enu', 'p_enu']) || gt, ['e', 'n', 'u']) || vec3(gt, ['x', 'y', 'z'])) : null,
+    anchorLla: (() => { const a = vec3(first(p, ['anchor_lla']), ['lat_deg', 'lon_deg', 'height_m']); return a && a.every((x) => x !== null) ? a : null; })(),
   };
+}
+
+// /v1/robots/{id}/groundtruth: [{tNs, ecef: [x, y, z]}], oldest first; malformed points skipped.
+export function parseGroundTruth(json) {
+  const pts = (json && Array.isArray(json.points)) ? json.points : [];
+  const out = [];
+  for (const q of pts) {
+    const ecef = vec3(q && q.p_ecef_m, ['x', 'y', 'z']);
+    const tNs = num(q && q.t_ns);
+    if (ecef && ecef.every((x) => x !== null) && tNs !== null) out.push({ tNs, ecef });
+  }
+  return out;
+}
+
+// WGS-84 (NIMA TR8350.2): a = 6378137 m, f = 1/298.257223563.
+const WGS84_A = 6378137.0;
+const WGS84_E2 = (1 / 298.257223563) * (2 - 1 / 298.257223563);
+const RAD = Math.PI / 180;
+
+export function llaToEcef([latDeg, lonDeg, h]) {
+  const lat = latDeg * RAD, lon = lonDeg * RAD;
+  const n = WGS84_A / Math.sqrt(1 - WGS84_E2 * Math.sin(lat) ** 2);
+  return [(n + h) * Math.cos(lat) * Math.cos(lon), (n + h) * Math.cos(lat) * Math.sin(lon), (n * (1 - WGS84_E2) + h) * Math.sin(lat)];
+}
+
+// ECEF point -> ENU at the anchor [lat_deg, lon_deg, height_m] (the pose's anchor_lla).
+export function ecefToEnu(p, anchorLla) {
+  const o = llaToEcef(anchorLla);
+  const d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+  const lat = anchorLla[0] * RAD, lon = anchorLla[1] * RAD;
+  const sl = Math.sin(lat), cl = Math.cos(lat), so = Math.sin(lon), co = Math.cos(lon);
+  return [-so * d[0] + co * d[1],
+    -sl * co * d[0] - sl * so * d[1] + cl * d[2],
+    cl * co * d[0] + cl * so * d[1] + sl * d[2]];
 }
 
 // What the pose is good for: GNSS-anchored (global) or only in the estimator's local frame.

@@ -31,6 +31,12 @@ export class TrajectoryPlot {
     this.schedule();
   }
 
+  // Replaces the ground-truth series (ENU points of the estimate's frame).
+  setTruth(enuPoints) {
+    this.gt = enuPoints.slice(-MAX_POINTS).map((p) => [p[0], p[1]]);
+    this.schedule();
+  }
+
   get count() { return this.est.length; }
 
   schedule() {
