@@ -1,5 +1,6 @@
 #include "estimator/fusion/estimator.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -8,11 +9,16 @@
 
 #include "estimator/common/constants.h"
 #include "estimator/common/geodesy.h"
+#include "estimator/camera/camera_model.h"
+#include "estimator/fusion/global_aligner.h"
 #include "estimator/fusion/gnss_frontend.h"
+#include "estimator/fusion/gnss_window_provider.h"
 #include "estimator/fusion/health.h"
 #include "estimator/fusion/imu_attitude.h"
 #include "estimator/fusion/reorder_buffer.h"
 #include "estimator/fusion/sky_gate.h"
+#include "estimator/vio/camera_adapter.h"
+#include "estimator/vio/vio_estimator.h"
 
 namespace skygvins::fusion {
 namespace {
@@ -37,15 +43,68 @@ double Elapsed(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+Eigen::Matrix3d RotZ(double psi) { return Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+// What each mode turns on. gvins reproduces GVINS: elevation mask only, no fault exclusion and
+// no robust loss on GNSS factors (GVINS has neither). skygvins adds the sky mask, the
+// chi-square / leave-one-out pass after it, and a Huber loss on GNSS factors.
+EstimatorOptions EffectiveOptions(EstimatorOptions o) {
+  if (o.mode == EstimatorMode::kGvins) o.gnss.fault_exclusion = false;
+  return o;
+}
+
+GnssWindowOptions MakeWindowOptions(const EstimatorOptions& o) {
+  GnssWindowOptions w;
+  w.robust = o.mode == EstimatorMode::kSkyGvins;
+  w.min_satellites = o.gnss.min_satellites;
+  w.lever_arm_b = o.p_b_antenna;
+  return w;
+}
+
+vio::VioOptions MakeVioOptions(const EstimatorOptions& o) {
+  vio::VioOptions v;
+  v.window_size = o.window_size;
+  v.q_b_c = o.forward.q_b_c;
+  v.p_b_c = o.forward.p_b_c;
+  v.imu.acc_n = o.imu.accel_noise;
+  v.imu.gyr_n = o.imu.gyro_noise;
+  v.imu.acc_w = o.imu.accel_walk;
+  v.imu.gyr_w = o.imu.gyro_walk;
+  v.imu.gravity = o.imu.gravity_m_s2;
+  // Track noise below 1 px is not trusted (KLT quantization); same floor as bench/vio.
+  v.reprojection_sigma_px = std::max(1.0, o.forward.pixel_noise_px);
+  return v;
+}
+
 }  // namespace
 
 struct Estimator::Impl {
-  explicit Impl(const EstimatorOptions& o)
-      : opt(o),
-        buffer(o.reorder_window_ns, static_cast<size_t>(o.max_buffered_inputs)),
-        attitude(o.imu.gravity_m_s2, o.imu.max_gap_s),
-        gnss_fe(o),
-        sky(o) {}
+  explicit Impl(const EstimatorOptions& options)
+      : opt(EffectiveOptions(options)),
+        buffer(options.reorder_window_ns, static_cast<size_t>(options.max_buffered_inputs)),
+        attitude(options.imu.gravity_m_s2, options.imu.max_gap_s),
+        gnss_fe(opt),
+        sky(opt),
+        aligner(opt) {
+    if (opt.forward.camera.width > 0) {
+      std::string why;
+      std::shared_ptr<const camera::CameraModel> model(camera::MakeCameraModel(opt.forward.camera, &why));
+      if (model) {
+        vio_ = std::make_unique<vio::VioEstimator>(MakeVioOptions(opt), vio::MakeCameraProjection(model));
+        if (!vio_->ValidOptions()) {
+          vio_error = "VIO options invalid: " + vio_->OptionsError();
+          vio_.reset();
+        } else if (opt.mode != EstimatorMode::kVio && opt.gnss.tight_coupling) {
+          gnss_win = std::make_unique<GnssWindowProvider>(MakeWindowOptions(opt));
+          vio_->AddFactorProvider(gnss_win.get());
+        }
+      } else {
+        vio_error = "forward camera unusable: " + why;
+      }
+    } else {
+      vio_error = "no forward camera configured: VIO disabled";
+    }
+  }
 
   EstimatorOptions opt;
   ReorderBuffer<Payload> buffer;
@@ -59,6 +118,12 @@ struct Estimator::Impl {
   ImuAttitude attitude;
   GnssFrontEnd gnss_fe;
   SkyGate sky;
+  GlobalAligner aligner;
+  std::unique_ptr<GnssWindowProvider> gnss_win;  // declared before vio_: outlives it
+  std::unique_ptr<vio::VioEstimator> vio_;
+  std::string vio_error;
+  int vio_resets_seen = 0;
+  TimeNs last_gnss_seen_t = 0;  // latest GNSS epoch processed (usable or not)
 
   // Global state of the first implementation: SPP fix + Doppler velocity, IMU attitude.
   bool has_anchor = false;
@@ -137,6 +202,11 @@ struct Estimator::Impl {
     attitude.Reset();
     gnss_fe.ResetTracking();
     sky.Reset();
+    aligner.Reset(why);
+    if (vio_) {
+      vio_->Reset(why);
+      vio_resets_seen = vio_->Health().num_resets;
+    }
     has_anchor = false;
     has_fix = false;
     fix_t = 0;
@@ -154,9 +224,35 @@ struct Estimator::Impl {
     for (auto& it : items) {
       const auto t0 = std::chrono::steady_clock::now();
       switch (it.payload.index()) {
-        case 0: attitude.Add(std::get<0>(it.payload)); break;
-        case 1: OnCameraFrame(it.t_ns); break;
-        case 2: OnCameraFrame(it.t_ns); break;
+        case 0: {
+          const ImuSample& m = std::get<0>(it.payload);
+          attitude.Add(m);
+          if (vio_) {
+            vio_->AddImu(vio::ImuSample{m.t_ns, m.gyro_rad_s, m.accel_m_s2});
+            EmitVioPose(m.t_ns, false);  // IMU-rate pose in the snapshot between solves
+          }
+          break;
+        }
+        case 1: {
+          if (vio_) {
+            const FeatureFrame& f = std::get<1>(it.payload);
+            vio::FeatureFrame vf;
+            vf.t_ns = f.t_ns;
+            vf.features.reserve(f.features.size());
+            for (const FeatureObservation& o : f.features) vf.features.push_back({o.id, o.u, o.v});
+            vio_->AddFeatureFrame(vf);
+          }
+          OnCameraFrame(it.t_ns);
+          break;
+        }
+        case 2: {
+          if (vio_) {
+            const OwnedImage& im = std::get<2>(it.payload);
+            vio_->AddImage(im.t_ns, vio::GrayImageView{im.width, im.height, im.width, im.data.data()});
+          }
+          OnCameraFrame(it.t_ns);
+          break;
+        }
         case 3: OnGnss(std::get<3>(it.payload).epoch, it.t_ns); break;
         case 4: sky.AddImage(std::move(std::get<4>(it.payload))); break;
       }
@@ -165,15 +261,65 @@ struct Estimator::Impl {
     }
   }
 
+  bool VioValid() const { return vio_ && vio_->LatestPose().valid; }
+
+  // The local-world -> ECEF mapping in use: the tightly-coupled window's psi/anchor once it runs,
+  // else the loosely-coupled aligner (three-step initialization, or tight coupling disabled).
+  bool Tight() const { return gnss_win && gnss_win->initialized(); }
+  bool Aligned() const { return Tight() || aligner.aligned(); }
+  double Psi() const { return Tight() ? gnss_win->psi() : aligner.psi(); }
+  Eigen::Vector3d AnchorEcef() const { return Tight() ? gnss_win->anchor_ecef() : aligner.anchor_ecef(); }
+  Eigen::Vector3d ToEcef(const Eigen::Vector3d& p_w) const {
+    return Tight() ? gnss_win->ToEcef(p_w) : aligner.ToEcef(p_w);
+  }
+  // Latest time GNSS corrected the global estimate.
+  TimeNs LastGnssUpdate() const {
+    if (Tight()) return std::max(gnss_win->last_fused_t_ns(), tight_since_t);
+    return aligner.last_update_t_ns();
+  }
+  TimeNs tight_since_t = 0;
+
+  // Local state at time t from the VIO (propagated pose, corrected to t by its velocity).
+  std::optional<LocalState> LocalAt(TimeNs t) const {
+    if (!VioValid()) return std::nullopt;
+    const vio::PoseEstimate p = vio_->LatestPose();
+    LocalState s;
+    s.t_ns = t;
+    s.p_w = p.p_w_b + p.v_w * NsToSec(t - p.t_ns);
+    s.q_w_b = p.q_w_b;
+    s.v_w = p.v_w;
+    return s;
+  }
+
   std::optional<SkyGate::Attitude> SkyAttitudeEnu() const {
+    if (vio_ && Aligned() && VioValid()) return SkyGate::Attitude{AnchorEcef(), Psi(), vio_->LatestPose().q_w_b};
+    // Before alignment (or without VIO): IMU attitude with the Doppler heading.
     if (!heading_ok || !has_anchor || !attitude.ready()) return std::nullopt;
     return SkyGate::Attitude{anchor_ecef, psi_heading, attitude.q_w_b()};
   }
 
+  void CheckVioResets() {
+    if (!vio_) return;
+    const vio::VioHealth h = vio_->Health();
+    if (h.num_resets > vio_resets_seen) {
+      vio_resets_seen = h.num_resets;
+      snap.resets++;
+      snap.last_reset_reason = "VIO reset: " + h.last_reset_reason;
+      aligner.Reset("VIO reset");
+    }
+  }
+
   void OnGnss(const gnss::ObsEpoch& epoch, TimeNs t) {
     if (opt.mode == EstimatorMode::kVio) return;
+    CheckVioResets();
+    last_gnss_seen_t = t;
     std::optional<Eigen::Vector3d> prior;
-    if (has_fix && NsToSec(t - fix_t) < opt.gnss.stale_after_s) prior = last_fix_ecef;
+    const std::optional<LocalState> local = LocalAt(t);
+    if (Aligned() && local) {
+      prior = ToEcef(local->p_w + local->q_w_b * opt.p_b_antenna);
+    } else if (has_fix && NsToSec(t - fix_t) < opt.gnss.stale_after_s) {
+      prior = last_fix_ecef;
+    }
     SkyQuery q;
     if (opt.mode == EstimatorMode::kSkyGvins) {
       q = sky.Query(t, SkyAttitudeEnu());
@@ -189,6 +335,27 @@ struct Estimator::Impl {
     }
     GnssEpochResult r = gnss_fe.Process(epoch, t, prior, q);
     last_epoch_t = t;
+    if (Tight()) {
+      gnss_win->AddEpoch(r);  // factors enter the window at the next solve
+    } else if (local) {
+      aligner.AddEpoch(r, *local);
+      if (gnss_win && aligner.aligned()) {
+        // Three-step initialization done: hand psi/anchor to the window and fuse tightly.
+        gnss_win->Initialize(aligner.psi(), aligner.anchor_ecef(), aligner.R_ecef_enu());
+        gnss_win->AddEpoch(r);
+        tight_since_t = t;
+      }
+      if (aligner.aligned() && aligner.last_update_t_ns() == t) {
+        snap.last_solve_ms = aligner.last_solve_ms();
+        for (const GlobalAligner::Residual& res : aligner.newest_residuals())
+          for (SatelliteRecord& rec : r.sats)
+            if (rec.id == res.sat) {
+              rec.pr_residual_m = res.pr_m;
+              rec.doppler_residual_mps = res.rr_mps;
+              rec.has_residual = true;
+            }
+      }
+    }
     fault_unresolved = false;
     if (!r.has_fix) {
       gnss_wait_reason = "no GNSS fix at the latest epoch: " + r.why_no_fix;
@@ -227,66 +394,193 @@ struct Estimator::Impl {
     if (last_camera_t == 0 || NsToSec(t - last_camera_t) > 1.0) EmitPose(t);
   }
 
+  // Window residuals of the newest fused epoch onto the satellite records of the latest epoch.
+  void UpdateWindowResiduals() {
+    if (!Tight() || gnss_win->residual_epoch_t_ns() == residual_shown_t) return;
+    residual_shown_t = gnss_win->residual_epoch_t_ns();
+    if (NsToSec(snap.gnss_epoch_t_ns - residual_shown_t) > 1.0) return;
+    for (const GnssWindowProvider::Residual& res : gnss_win->residuals())
+      for (SatelliteRecord& rec : snap.satellites)
+        if (rec.id == res.sat && rec.used) {
+          rec.pr_residual_m = res.pr_m;
+          rec.doppler_residual_mps = res.rr_mps;
+          rec.has_residual = true;
+        }
+  }
+  TimeNs residual_shown_t = 0;
+
   void OnCameraFrame(TimeNs t) {
+    UpdateWindowResiduals();
     last_camera_t = t;
     EmitPose(t);
   }
 
+  // Global pose from the latest per-epoch GNSS fix (no VIO, or VIO before GNSS-VI alignment).
+  // Attitude from the IMU attitude filter (or VIO), yaw from the Doppler heading when known.
+  bool FillFromFix(TimeNs t, const Eigen::Quaterniond& q_w_b, PoseEstimate* p) const {
+    const bool fresh = has_fix && NsToSec(t - fix_t) < opt.gnss.stale_after_s && t >= fix_t - opt.reorder_window_ns;
+    if (!fresh) return false;
+    const double dt = NsToSec(t - fix_t);
+    p->global_valid = true;
+    p->anchor_ecef = anchor_ecef;
+    p->p_enu = fix_p_enu + fix_v_enu * dt;
+    p->v_enu = fix_v_enu;
+    p->cov_p_enu = fix_cov_p + fix_cov_v * dt * dt;
+    p->cov_v_enu = fix_cov_v;
+    p->q_enu_b = heading_ok ? Eigen::Quaterniond(Eigen::AngleAxisd(psi_heading, Eigen::Vector3d::UnitZ())) * q_w_b : q_w_b;
+    p->yaw_offset_rad = heading_ok ? psi_heading : 0.0;
+    p->p_ecef = anchor_ecef + R_enu_ecef.transpose() * p->p_enu;
+    p->lla = EcefToLla(p->p_ecef);
+    return true;
+  }
+
   void EmitPose(TimeNs t) {
+    if (vio_) {
+      EmitVioPose(t, true);
+      return;
+    }
     PoseEstimate p;
     p.t_ns = t;
     p.q_w_b = attitude.ready() ? attitude.q_w_b() : Eigen::Quaterniond::Identity();
     // Yaw is unobserved by the IMU attitude alone.
     p.cov_rot = Eigen::Vector3d(1e-3, 1e-3, kPi * kPi).asDiagonal();
-    const bool fresh = has_fix && NsToSec(t - fix_t) < opt.gnss.stale_after_s && t >= fix_t - opt.reorder_window_ns;
-    if (fresh) {
-      const double dt = NsToSec(t - fix_t);
+    if (FillFromFix(t, p.q_w_b, &p)) {
       p.valid = true;
-      p.global_valid = true;
-      p.anchor_ecef = anchor_ecef;
-      p.yaw_offset_rad = 0.0;
-      p.p_enu = fix_p_enu + fix_v_enu * dt;
-      p.v_enu = fix_v_enu;
-      p.cov_p_enu = fix_cov_p + fix_cov_v * dt * dt;
-      p.cov_v_enu = fix_cov_v;
       p.p_w = p.p_enu;
       p.v_w = p.v_enu;
       p.cov_p_w = p.cov_p_enu;
-      p.q_enu_b = heading_ok ? Eigen::Quaterniond(Eigen::AngleAxisd(psi_heading, Eigen::Vector3d::UnitZ())) * p.q_w_b
-                             : p.q_w_b;
-      p.yaw_offset_rad = heading_ok ? psi_heading : 0.0;
-      p.p_ecef = anchor_ecef + R_enu_ecef.transpose() * p.p_enu;
-      p.lla = EcefToLla(p.p_ecef);
     }
     snap.pose = p;
     new_poses.push_back(p);
   }
 
+  // VIO pose at t (the IMU-propagated latest pose, shifted to t by its velocity), mapped to
+  // ENU/ECEF by the GNSS-VI alignment once it exists. publish=false only refreshes the snapshot
+  // (IMU-rate propagation between solves).
+  void EmitVioPose(TimeNs t, bool publish) {
+    if (publish) CheckVioResets();
+    PoseEstimate p;
+    p.t_ns = t;
+    const std::optional<LocalState> local = LocalAt(t);
+    if (!local) {
+      if (publish) snap.pose = p;
+      return;  // nothing trustworthy to publish yet
+    }
+    const vio::PoseEstimate vp = vio_->LatestPose();
+    p.valid = true;
+    p.p_w = local->p_w;
+    p.q_w_b = local->q_w_b;
+    p.v_w = local->v_w;
+    p.cov_p_w = vp.cov.topLeftCorner<3, 3>();
+    p.cov_rot = vp.cov.bottomRightCorner<3, 3>();
+    if (opt.mode != EstimatorMode::kVio) FillGlobal(t, *local, &p);
+    snap.pose = p;
+    if (!publish) return;
+    new_poses.push_back(p);
+    if (new_poses.size() > 100000) new_poses.erase(new_poses.begin(), new_poses.begin() + 50000);
+  }
+
+  void FillGlobal(TimeNs t, const LocalState& local, PoseEstimate* p) const {
+    if (!Aligned()) {
+      // psi_heading is relative to the IMU attitude filter's frame, not VIO's.
+      FillFromFix(t, attitude.ready() ? attitude.q_w_b() : local.q_w_b, p);
+      return;
+    }
+    const Eigen::Matrix3d Rz = RotZ(Psi());
+    p->global_valid = true;
+    p->anchor_ecef = AnchorEcef();
+    p->yaw_offset_rad = Psi();
+    p->p_ecef = ToEcef(local.p_w);
+    const Lla a = EcefToLla(p->anchor_ecef);
+    const Eigen::Matrix3d R_enu_ecef_a = RotEnuFromEcef(a.lat_rad, a.lon_rad);
+    p->p_enu = R_enu_ecef_a * (p->p_ecef - p->anchor_ecef);
+    p->lla = EcefToLla(p->p_ecef);
+    p->q_enu_b = Eigen::Quaterniond(Rz) * local.q_w_b;
+    p->v_enu = Rz * local.v_w;
+    // Global covariance: anchor + yaw (lever of the yaw error through the local position) +
+    // local VIO uncertainty, grown while GNSS is absent (VIO drift; issue 5 designs for <= 1 % of
+    // the distance, here 0.05 m/s per second of outage as a bound).
+    const double outage = std::max(0.0, NsToSec(t - LastGnssUpdate()) - 1.0);
+    const Eigen::Matrix3d growth = Eigen::Matrix3d::Identity() * (0.05 * outage) * (0.05 * outage);
+    if (Tight()) {
+      // The window's global position is held by GNSS: take the single-epoch fix covariance of the
+      // latest epoch (conservative: the window averages many epochs, but their errors correlate).
+      p->cov_p_enu = fix_cov_p + Rz * p->cov_p_w * Rz.transpose() + growth;
+    } else {
+      const Eigen::Matrix4d& C = aligner.covariance();
+      Eigen::Matrix<double, 3, 4> J;
+      J.leftCols<3>() = R_enu_ecef_a;
+      J.col(3) = Rz * Eigen::Vector3d(-local.p_w.y(), local.p_w.x(), 0.0);
+      p->cov_p_enu = J * C * J.transpose() + Rz * p->cov_p_w * Rz.transpose() + growth;
+    }
+    p->cov_v_enu = Eigen::Matrix3d::Identity() * 0.01;
+  }
+
   void UpdateState() {
+    if (vio_) {
+      UpdateVioState();
+      return;
+    }
     if (opt.mode == EstimatorMode::kVio) {
       snap.state = EstimatorState::kInitializing;
-      snap.state_reason = "vio mode: visual-inertial odometry is not yet fused in this build (IMU attitude only)";
+      snap.state_reason = "vio mode needs the forward camera: " + vio_error;
       return;
     }
     const TimeNs now = newest_input;
     if (!has_fix) {
       snap.state = EstimatorState::kInitializing;
-      snap.state_reason = "waiting for GNSS: " + gnss_wait_reason;
+      snap.state_reason = "waiting for GNSS (" + vio_error + "): " + gnss_wait_reason;
       return;
     }
     const double age = NsToSec(now - fix_t);
+    snap.state = EstimatorState::kDegraded;
+    std::ostringstream os;
+    if (age >= opt.gnss.stale_after_s) {
+      os << "GNSS absent or unusable for " << age << " s (" << (gnss_wait_reason.empty() ? "no epochs" : gnss_wait_reason)
+         << "); no VIO to bridge it (" << vio_error << ")";
+    } else {
+      // Not GNSS_VIO: nothing visual-inertial is fused without a forward camera.
+      os << "GNSS only (per-epoch fix + IMU attitude): " << vio_error;
+    }
+    snap.state_reason = os.str();
+  }
+
+  void UpdateVioState() {
+    const TimeNs now = newest_input;
+    if (!VioValid()) {
+      snap.state = EstimatorState::kInitializing;
+      const vio::VioHealth h = vio_->Health();
+      std::string reasons;
+      for (const std::string& r : h.reasons) reasons += (reasons.empty() ? "" : "; ") + r;
+      snap.state_reason = "VIO initializing: " + (reasons.empty() ? std::string("waiting for camera and IMU") : reasons);
+      return;
+    }
+    if (opt.mode == EstimatorMode::kVio) {
+      snap.state = EstimatorState::kVio;
+      snap.state_reason = "visual-inertial odometry (vio mode)";
+      return;
+    }
+    if (!Aligned()) {
+      snap.state = EstimatorState::kVio;
+      snap.state_reason = "VIO running, GNSS not fused yet: " + aligner.wait_reason() +
+                          (has_fix ? "; global pose from the per-epoch GNSS fix meanwhile" : "");
+      return;
+    }
+    const double age = NsToSec(now - LastGnssUpdate());
     if (age >= opt.gnss.stale_after_s) {
       std::ostringstream os;
-      os << "GNSS absent or unusable for " << age << " s (" << (gnss_wait_reason.empty() ? "no epochs" : gnss_wait_reason)
-         << "); no VIO in this build to bridge it";
+      os << "GNSS absent or unusable for " << age << " s: VIO with the last alignment, global uncertainty growing";
+      if (!gnss_wait_reason.empty()) os << " (" << gnss_wait_reason << ")";
       snap.state = EstimatorState::kDegraded;
       snap.state_reason = os.str();
       return;
     }
     snap.state = EstimatorState::kGnssVio;
-    snap.state_reason = "first implementation: per-epoch GNSS fix + IMU attitude (VIO not yet fused)";
+    const std::string how = Tight() ? "GNSS factors in the VIO window" : "GNSS-VI alignment of the VIO trajectory";
+    snap.state_reason = opt.mode == EstimatorMode::kSkyGvins
+                            ? how + ", sky mask: " + (last_epoch.sky_status.empty() ? std::string("in use") : last_epoch.sky_status)
+                            : how + ", elevation mask only (gvins)";
   }
-
   ComponentHealth Stream(Sensor s, bool expected, double nominal_hz, double stale_s, TimeNs now) const {
     StreamHealthInput in;
     in.name = kSensorNames[s];
@@ -367,7 +661,7 @@ struct Estimator::Impl {
         case EstimatorState::kVio: h.level = gnss_mode ? HealthLevel::kWarn : HealthLevel::kOk; break;
         case EstimatorState::kInitializing: h.level = HealthLevel::kWarn; break;
         case EstimatorState::kDegraded: {
-          const double age = has_fix ? NsToSec(now - fix_t) : 1e9;
+          const double age = vio_ ? NsToSec(now - LastGnssUpdate()) : has_fix ? NsToSec(now - fix_t) : 1e9;
           h.level = age < 30.0 ? HealthLevel::kWarn : HealthLevel::kError;
           h.values.push_back({"gnss_age_s", age});
           break;

@@ -70,6 +70,8 @@ bool EstimatorOptions::Validate(std::string* why) const {
   if (!(g.huber_pr_m > 0.0)) return Fail(why, Kv("gnss.huber_pr_m", g.huber_pr_m, "must be > 0"));
   if (!(sky.max_image_offset_s >= 0.0 && sky.max_image_offset_s <= 5.0))
     return Fail(why, Kv("sky.max_image_offset_s", sky.max_image_offset_s, "must be in [0, 5]"));
+  if (!(sky.max_mask_reuse_s >= sky.max_image_offset_s && sky.max_mask_reuse_s <= 5.0))
+    return Fail(why, Kv("sky.max_mask_reuse_s", sky.max_mask_reuse_s, "must be in [sky.max_image_offset_s, 5]"));
   if (mode == EstimatorMode::kSkyGvins) {
     if (sky.method != "otsu" && sky.method != "local" && sky.method != "ours")
       return Fail(why, "sky.method = '" + sky.method + "': unknown segmentation method (otsu, local, ours)");

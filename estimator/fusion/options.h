@@ -34,12 +34,18 @@ struct GnssOptions {
   double chi2_alpha = 0.001;               // fault detection significance (RTKLIB)
   bool fault_exclusion = true;             // chi-square + leave-one-out after the sky mask
   double stale_after_s = 3.0;              // GNSS considered absent after this gap (sensor time)
+  // After the three-step GNSS-VI initialization, put pseudorange/Doppler/clock factors into the
+  // VIO window (tight coupling, GVINS). false: keep aligning the VIO trajectory loosely.
+  bool tight_coupling = true;
   double huber_pr_m = 5.0;                 // robust loss scale on pseudorange residuals (whitened units x sigma)
 };
 
 struct SkyOptions {
   std::string method = "otsu";             // segmentation method name the sky module knows
   double max_image_offset_s = 0.25;        // nearest sky image must be within this of the epoch
+  // Else the latest earlier image is reused with the current attitude if at most this old (a
+  // 1 Hz sky camera then gates every 10 Hz GNSS epoch; must be >= max_image_offset_s).
+  double max_mask_reuse_s = 1.0;
   camera::CameraParams camera = camera::ReferenceSkyFisheye();  // sky camera intrinsics
   // Rotation of the sky camera in the body (IMU) frame; default: optical axis up (camera z = body z).
   Eigen::Quaterniond q_b_sky = Eigen::Quaterniond::Identity();

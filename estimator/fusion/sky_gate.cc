@@ -94,10 +94,24 @@ SkyQuery SkyGate::Query(TimeNs t_ns, const std::optional<Attitude>& att) {
     }
   }
   std::ostringstream os;
+  bool reused = false;
   if (!best || NsToSec(best_dt) > opt_.sky.max_image_offset_s) {
-    os << "no sky image within " << opt_.sky.max_image_offset_s << " s: elevation mask";
-    q.status = os.str();
-    return q;
+    // Sky cameras run slower than GNSS (sim: 1 Hz vs 10 Hz). The latest image not newer than the
+    // epoch is reused, back-projected with the CURRENT attitude, for up to max_mask_reuse_s: the
+    // buildings' outline moves little in that time (about 1 m of travel per 0.1 s in a canyon).
+    const OwnedImage* latest = nullptr;
+    for (const OwnedImage& im : images_)
+      if (im.t_ns <= t_ns && (!latest || im.t_ns > latest->t_ns)) latest = &im;
+    if (latest && NsToSec(t_ns - latest->t_ns) <= opt_.sky.max_mask_reuse_s) {
+      best = latest;
+      best_dt = t_ns - latest->t_ns;
+      reused = true;
+    } else {
+      os << "no sky image within " << opt_.sky.max_image_offset_s << " s (nor one to reuse within "
+         << opt_.sky.max_mask_reuse_s << " s before): elevation mask";
+      q.status = os.str();
+      return q;
+    }
   }
   if (!att) {
     q.status = "sky camera attitude in ENU not known yet (yaw offset not aligned): elevation mask";
@@ -125,7 +139,8 @@ SkyQuery SkyGate::Query(TimeNs t_ns, const std::optional<Attitude>& att) {
     mask_.height = impl_->seg.sky.height;
     mask_.data = impl_->seg.sky.data;
   }
-  os << "mask " << (impl_->seg.ok() ? "ok" : mask_.reason) << " from " << NsToSec(best_dt) << " s away ("
+  os << "mask " << (impl_->seg.ok() ? "ok" : mask_.reason) << " from " << NsToSec(best_dt) << " s away"
+     << (reused ? ", reused with the current attitude (" : " (")
      << sky::SegmentationMethodName(impl_->seg_opt.method) << ")";
   q.status = os.str();
   sky::SkyCameraPose pose;

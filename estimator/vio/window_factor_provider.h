@@ -57,6 +57,10 @@ class WindowFactorProvider {
   // Step 4: add terms touching the leaving state (and own blocks to drop with it).
   virtual void AddMarginalizationTerms(const WindowParameters& window, MarginalizationKind kind,
                                        int leaving_index, MarginalizationInfo* info) = 0;
+  // Step 4b: own blocks to eliminate where the existing prior references them (e.g. the clock
+  // of a GNSS epoch that leaves with the oldest state). Blocks not in the prior are ignored.
+  virtual void AppendMarginalizedBlocks(MarginalizationKind /*kind*/, int /*leaving_index*/,
+                                        std::vector<const double*>* /*blocks*/) {}
   // Step 5: old address -> new address of own blocks that move when the window slides.
   virtual void AppendAddressShift(MarginalizationKind /*kind*/, int /*leaving_index*/,
                                   std::unordered_map<const double*, double*>* /*shift*/) {}

@@ -1,6 +1,7 @@
 // The Ceres side of VioEstimator: window problem, marginalization, covariance.
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -138,9 +139,11 @@ void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
   std::unordered_map<const double*, double*> shift;
   if (kind == MarginalizationKind::kOldest) {
     if (prior_) {
+      std::vector<const double*> leaving = {pose_par_[0].data(), sb_par_[0].data()};
+      for (WindowFactorProvider* p : providers_) p->AppendMarginalizedBlocks(kind, 0, &leaving);
       std::vector<int> drop;
       for (size_t b = 0; b < prior_blocks_.size(); ++b)
-        if (prior_blocks_[b] == pose_par_[0].data() || prior_blocks_[b] == sb_par_[0].data())
+        if (std::find(leaving.begin(), leaving.end(), prior_blocks_[b]) != leaving.end())
           drop.push_back(static_cast<int>(b));
       info->AddResidualBlock(CreateMarginalizationFactor(prior_), nullptr, prior_blocks_, drop);
     }

@@ -3,3 +3,14 @@ skygvins_add_test(fusion_test
   DEPS skygvins::fusion
   LABELS unit
   TIMEOUT 120)
+# The facade on the simulator's fixture datasets (VIO, yaw/anchor recovery, NLOS bookkeeping, outage).
+if(TARGET skygvins::dataset)
+  find_package(OpenCV REQUIRED COMPONENTS core)
+  skygvins_add_test(fusion_dataset_test
+    SOURCES estimator_dataset_test.cc
+    DEPS skygvins::fusion skygvins::dataset
+    LABELS unit
+    TIMEOUT 240
+    FIXTURES SIM_DATA)
+  target_link_libraries(fusion_dataset_test PRIVATE ${OpenCV_LIBS})
+endif()

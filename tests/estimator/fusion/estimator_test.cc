@@ -172,11 +172,13 @@ TEST(Estimator, GnssModeInitializesThenDegradesWhenGnssStops) {
   EXPECT_FALSE(s.satellites.empty());
 }
 
-TEST(Estimator, GnssModeGivesGlobalPose) {
+TEST(Estimator, GnssOnlyGivesGlobalPoseButNeverClaimsGnssVio) {
   auto e = Make(EstimatorMode::kGvins);
   Feed(e.get(), 10, false);
   const EstimatorSnapshot s = e->Snapshot();
-  EXPECT_EQ(s.state, EstimatorState::kGnssVio) << s.state_reason;
+  // No forward camera: nothing visual-inertial is fused, so the state must not say GNSS_VIO.
+  EXPECT_EQ(s.state, EstimatorState::kDegraded) << s.state_reason;
+  EXPECT_NE(s.state_reason.find("GNSS only"), std::string::npos) << s.state_reason;
   ASSERT_TRUE(s.pose.global_valid);
   EXPECT_LT((s.pose.p_ecef - TestReceiverEcef()).norm(), 5.0);
   EXPECT_GE(s.num_used_satellites, 5);

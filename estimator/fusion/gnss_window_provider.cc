@@ -1,0 +1,268 @@
+#include "estimator/fusion/gnss_window_provider.h"
+
+#include <cmath>
+
+#include <ceres/ceres.h>
+
+#include "estimator/fusion/gnss_factors.h"
+#include "estimator/vio/marginalization.h"
+
+namespace skygvins::fusion {
+namespace {
+
+Eigen::Matrix3d RotZ(double psi) { return Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+Eigen::Vector3d PoseP(const double* pose) { return Eigen::Vector3d(pose[0], pose[1], pose[2]); }
+Eigen::Quaterniond PoseQ(const double* pose) {
+  return Eigen::Quaterniond(pose[6], pose[3], pose[4], pose[5]).normalized();
+}
+
+}  // namespace
+
+GnssWindowProvider::GnssWindowProvider(const GnssWindowOptions& options) : opt_(options) {
+  if (opt_.robust) loss_ = std::make_unique<ceres::HuberLoss>(opt_.huber_whitened);
+}
+
+GnssWindowProvider::~GnssWindowProvider() = default;
+
+ceres::LossFunction* GnssWindowProvider::NewLoss() const {
+  return opt_.robust ? new ceres::HuberLoss(opt_.huber_whitened) : nullptr;  // owned by the info
+}
+
+void GnssWindowProvider::Initialize(double psi, const Eigen::Vector3d& anchor_ecef, const Eigen::Matrix3d& R_ecef_enu) {
+  initialized_ = true;
+  psi_ = psi;
+  for (int k = 0; k < 3; ++k) anchor_[k] = anchor_ecef[k];
+  R_ecef_enu_ = R_ecef_enu;
+}
+
+void GnssWindowProvider::Deactivate() {
+  initialized_ = false;
+  in_prior_ = false;
+  epochs_.clear();
+  residuals_.clear();
+  last_fused_t_ = 0;
+  newest_in_problem_t_ = 0;
+  factors_last_ = 0;
+}
+
+void GnssWindowProvider::OnReset() { Deactivate(); }
+
+Eigen::Vector3d GnssWindowProvider::ToEcef(const Eigen::Vector3d& p_w) const {
+  return Eigen::Vector3d(anchor_[0], anchor_[1], anchor_[2]) + R_ecef_enu_ * RotZ(psi_) * p_w;
+}
+
+void GnssWindowProvider::AddEpoch(const GnssEpochResult& r) {
+  if (!initialized_) return;
+  if (!r.has_fix || r.meas.size() < static_cast<size_t>(opt_.min_satellites)) return;
+  if (!epochs_.empty() && r.t_ns <= epochs_.back()->t_ns) return;
+  auto e = std::make_unique<Epoch>();
+  e->t_ns = r.t_ns;
+  e->meas = r.meas;
+  e->drift = r.clock_drift_mps;
+  epochs_.push_back(std::move(e));
+}
+
+bool GnssWindowProvider::Bracket(const vio::WindowParameters& w, TimeNs t, int* i, double* tau) {
+  const int n = w.num_states;
+  if (n < 2 || t < w.t_ns[0] || t > w.t_ns[n - 1]) return false;
+  int k = 0;
+  while (k + 2 < n && t >= w.t_ns[k + 1]) ++k;  // t_k <= t < t_{k+1}; the newest closes [t_{n-2}, t_{n-1}]
+  const double span = static_cast<double>(w.t_ns[k + 1] - w.t_ns[k]);
+  if (!(span > 0)) return false;
+  *i = k;
+  *tau = static_cast<double>(t - w.t_ns[k]) / span;
+  return true;
+}
+
+Eigen::Vector3d GnssWindowProvider::AntennaEcef(const vio::WindowParameters& w, int i, double tau) const {
+  const double* a = w.pose[i];
+  const double* b = w.pose[i + 1];
+  const Eigen::Vector3d p = (1.0 - tau) * (PoseP(a) + PoseQ(a) * opt_.lever_arm_b) +
+                            tau * (PoseP(b) + PoseQ(b) * opt_.lever_arm_b);
+  return ToEcef(p);
+}
+
+void GnssWindowProvider::InitClocks(const vio::WindowParameters& w, int i, double tau, Epoch* e) const {
+  // Clock bias per system: mean of (pseudorange - range) at the current position estimate.
+  const Eigen::Vector3d p = AntennaEcef(w, i, tau);
+  double sum[4] = {0, 0, 0, 0};
+  int cnt[4] = {0, 0, 0, 0};
+  for (const GnssMeasurement& m : e->meas) {
+    sum[m.clock_index] += m.pseudorange_m - (m.sat_p_ecef - p).norm();
+    cnt[m.clock_index]++;
+  }
+  for (int s = 0; s < 4; ++s) {
+    e->has_clk[s] = cnt[s] > 0;
+    e->clk[s] = cnt[s] > 0 ? sum[s] / cnt[s] : 0.0;
+  }
+  e->clocks_initialized = true;
+}
+
+int GnssWindowProvider::AddEpochFactors(const vio::WindowParameters& w, Epoch* e, int i, double tau,
+                                        ceres::Problem* problem, vio::MarginalizationInfo* info) {
+  int added = 0;
+  double* pi = w.pose[i];
+  double* pj = w.pose[i + 1];
+  double* si = w.speed_bias[i];
+  double* sj = w.speed_bias[i + 1];
+  for (const GnssMeasurement& m : e->meas) {
+    if (!e->has_clk[m.clock_index]) continue;
+    double* clk = &e->clk[m.clock_index];
+    if (problem) {
+      problem->AddResidualBlock(new PseudorangeFactor(m, tau, opt_.lever_arm_b, R_ecef_enu_), loss_.get(), pi, pj,
+                                &psi_, anchor_, clk);
+    } else {
+      // Blocks: pose_i (the leaving state, i == 0), pose_j, psi, anchor, clock -> drop pose_i, clock.
+        info->AddResidualBlock(new PseudorangeFactor(m, tau, opt_.lever_arm_b, R_ecef_enu_), NewLoss(),
+                             {pi, pj, &psi_, anchor_, clk}, {0, 4});
+    }
+    ++added;
+    if (!m.has_doppler) continue;
+    if (problem) {
+      problem->AddResidualBlock(new DopplerFactor(m, tau, opt_.lever_arm_b, R_ecef_enu_), loss_.get(), pi, si, pj, sj,
+                                &psi_, anchor_, &e->drift);
+    } else {
+      info->AddResidualBlock(new DopplerFactor(m, tau, opt_.lever_arm_b, R_ecef_enu_), NewLoss(),
+                             {pi, si, pj, sj, &psi_, anchor_, &e->drift}, {0, 1, 6});
+    }
+    ++added;
+  }
+  return added;
+}
+
+void GnssWindowProvider::AddToProblem(const vio::WindowParameters& w, ceres::Problem* problem) {
+  factors_last_ = 0;
+  newest_in_problem_t_ = 0;
+  if (!initialized_) return;
+  // Epochs older than the window (e.g. received before the window reached them) carry no prior
+  // information yet: drop them. Epochs referenced by the prior are always inside the window.
+  // (An initialized epoch left behind would mean a skipped marginalization, i.e. the prior was
+  // dropped: after 5 s it cannot be referenced any more.)
+  while (!epochs_.empty() && epochs_.front()->t_ns < w.t_ns[0] &&
+         (!epochs_.front()->clocks_initialized || w.t_ns[0] - epochs_.front()->t_ns > 5 * kNsPerSec))
+    epochs_.pop_front();
+  problem->AddParameterBlock(&psi_, 1);
+  problem->AddParameterBlock(anchor_, 3);
+  Epoch* prev = nullptr;
+  for (auto& ep : epochs_) {
+    Epoch* e = ep.get();
+    int i = 0;
+    double tau = 0.0;
+    if (!Bracket(w, e->t_ns, &i, &tau)) continue;
+    if (!e->clocks_initialized) InitClocks(w, i, tau, e);
+    for (int s = 0; s < 4; ++s)
+      if (e->has_clk[s]) problem->AddParameterBlock(&e->clk[s], 1);
+    problem->AddParameterBlock(&e->drift, 1);
+    factors_last_ += AddEpochFactors(w, e, i, tau, problem, nullptr);
+    newest_in_problem_t_ = e->t_ns;
+    if (prev) {
+      const double dt = NsToSec(e->t_ns - prev->t_ns);
+      if (dt <= opt_.max_epoch_gap_s) {
+        problem->AddResidualBlock(new ClockDriftSmoothnessFactor(dt, opt_.drift_sigma), nullptr, &prev->drift,
+                                  &e->drift);
+        for (int s = 0; s < 4; ++s)
+          if (e->has_clk[s] && prev->has_clk[s])
+            problem->AddResidualBlock(new ClockBiasDriftFactor(dt, opt_.clock_sigma_m * std::sqrt(dt)), nullptr,
+                                      &prev->clk[s], &e->clk[s], &prev->drift, &e->drift);
+      }
+    }
+    prev = e;
+  }
+}
+
+void GnssWindowProvider::OnSolved(const vio::WindowParameters& w, bool usable) {
+  if (!initialized_ || !usable || factors_last_ == 0) return;
+  last_fused_t_ = newest_in_problem_t_;
+  psi_ = std::remainder(psi_, 2.0 * M_PI);
+  // Residuals of the newest fused epoch.
+  for (auto it = epochs_.rbegin(); it != epochs_.rend(); ++it) {
+    Epoch* e = it->get();
+    if (e->t_ns != newest_in_problem_t_) continue;
+    int i = 0;
+    double tau = 0.0;
+    if (!Bracket(w, e->t_ns, &i, &tau)) break;
+    residuals_.clear();
+    residual_t_ = e->t_ns;
+    for (const GnssMeasurement& m : e->meas) {
+      if (!e->has_clk[m.clock_index]) continue;
+      Residual r;
+      r.sat = m.sat;
+      double res = 0.0;
+      PseudorangeFactor pf(m, tau, opt_.lever_arm_b, R_ecef_enu_);
+      const double* xp[5] = {w.pose[i], w.pose[i + 1], &psi_, anchor_, &e->clk[m.clock_index]};
+      if (pf.Evaluate(xp, &res, nullptr)) r.pr_m = res * m.pr_sigma_m;
+      if (m.has_doppler) {
+        DopplerFactor df(m, tau, opt_.lever_arm_b, R_ecef_enu_);
+        const double* xd[7] = {w.pose[i], w.speed_bias[i], w.pose[i + 1], w.speed_bias[i + 1], &psi_, anchor_, &e->drift};
+        if (df.Evaluate(xd, &res, nullptr)) r.rr_mps = res * m.rr_sigma_mps;
+      }
+      residuals_.push_back(r);
+    }
+    break;
+  }
+}
+
+void GnssWindowProvider::AddMarginalizationTerms(const vio::WindowParameters& w, vio::MarginalizationKind kind,
+                                                 int leaving_index, vio::MarginalizationInfo* info) {
+  // A non-keyframe that leaves (second newest) takes no GNSS information with it: its epochs are
+  // re-bracketed by the neighbouring states at the next solve.
+  if (!initialized_ || kind != vio::MarginalizationKind::kOldest || leaving_index != 0) return;
+  Epoch* prev = nullptr;
+  for (auto& ep : epochs_) {
+    Epoch* e = ep.get();
+    int i = 0;
+    double tau = 0.0;
+    if (!Bracket(w, e->t_ns, &i, &tau)) {
+      if (e->t_ns < w.t_ns[0]) e->leaving = true;  // never in the window: nothing to keep
+      continue;
+    }
+    if (i != 0) {
+      // First epoch that stays: the clock factors from the last leaving epoch go into the prior.
+      if (prev && prev->leaving && e->clocks_initialized) {
+        const double dt = NsToSec(e->t_ns - prev->t_ns);
+        if (dt <= opt_.max_epoch_gap_s) {
+          info->AddResidualBlock(new ClockDriftSmoothnessFactor(dt, opt_.drift_sigma), nullptr,
+                                 {&prev->drift, &e->drift}, {0});
+          for (int s = 0; s < 4; ++s)
+            if (e->has_clk[s] && prev->has_clk[s])
+              info->AddResidualBlock(new ClockBiasDriftFactor(dt, opt_.clock_sigma_m * std::sqrt(dt)), nullptr,
+                                     {&prev->clk[s], &e->clk[s], &prev->drift, &e->drift}, {0, 2});
+        }
+      }
+      break;
+    }
+    if (!e->clocks_initialized) InitClocks(w, i, tau, e);
+    e->leaving = true;
+    if (AddEpochFactors(w, e, i, tau, nullptr, info) > 0) in_prior_ = true;
+    if (prev && prev->leaving) {
+      const double dt = NsToSec(e->t_ns - prev->t_ns);
+      if (dt <= opt_.max_epoch_gap_s) {
+        info->AddResidualBlock(new ClockDriftSmoothnessFactor(dt, opt_.drift_sigma), nullptr,
+                               {&prev->drift, &e->drift}, {0, 1});
+        for (int s = 0; s < 4; ++s)
+          if (e->has_clk[s] && prev->has_clk[s])
+            info->AddResidualBlock(new ClockBiasDriftFactor(dt, opt_.clock_sigma_m * std::sqrt(dt)), nullptr,
+                                   {&prev->clk[s], &e->clk[s], &prev->drift, &e->drift}, {0, 1, 2, 3});
+      }
+    }
+    prev = e;
+  }
+}
+
+void GnssWindowProvider::AppendMarginalizedBlocks(vio::MarginalizationKind kind, int leaving_index,
+                                                  std::vector<const double*>* blocks) {
+  if (kind != vio::MarginalizationKind::kOldest || leaving_index != 0) return;
+  for (auto& ep : epochs_) {
+    if (!ep->leaving) continue;
+    for (int s = 0; s < 4; ++s) blocks->push_back(&ep->clk[s]);
+    blocks->push_back(&ep->drift);
+  }
+}
+
+void GnssWindowProvider::OnWindowSlid(vio::MarginalizationKind kind, int /*leaving_index*/) {
+  if (kind != vio::MarginalizationKind::kOldest) return;
+  while (!epochs_.empty() && epochs_.front()->leaving) epochs_.pop_front();
+}
+
+}  // namespace skygvins::fusion

@@ -1,0 +1,163 @@
+// The Estimator facade on the simulator's fixture datasets (SIM_DATA: 60 s, seed 1, sky 1 Hz,
+// GNSS 10 Hz, camera 10 Hz): VIO through the facade, GNSS-VI yaw and anchor recovery, the sky
+// mask's NLOS verdicts never reaching a residual, and a GNSS outage with re-anchoring.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "estimator/common/constants.h"
+#include "tests/estimator/fusion/dataset_feed.h"
+
+namespace skygvins::fusion {
+namespace {
+
+using testing::FeedConfig;
+using testing::FeedDataset;
+using testing::FeedResult;
+using testing::FixtureDir;
+using testing::OptionsFor;
+using testing::TruthAt;
+
+bool Load(const std::string& scenario, dataset::Dataset* ds) {
+  std::string why;
+  return dataset::LoadDataset(FixtureDir(scenario), ds, &why);
+}
+
+double Yaw(const Eigen::Quaterniond& q) {
+  const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
+  return std::atan2(x.y(), x.x());
+}
+
+Eigen::Vector3d AnchorEcef(const dataset::DatasetInfo& info) {
+  return LlaToEcef({info.anchor_lat_deg * kDegToRad, info.anchor_lon_deg * kDegToRad, info.anchor_height_m});
+}
+
+#define LOAD_OR_SKIP(name, ds)                                                        \
+  dataset::Dataset ds;                                                                \
+  if (!Load(name, &ds)) GTEST_SKIP() << "fixture " << FixtureDir(name) << " missing (SIM_DATA)"
+
+TEST(EstimatorDataset, VioModeGivesLocalPosesThroughTheFacade) {
+  LOAD_OR_SKIP("street01", ds);
+  FeedConfig cfg;
+  cfg.max_seconds = 30;
+  const FeedResult r = FeedDataset(ds, OptionsFor(ds.info, "vio"), cfg);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.final_snapshot.state, EstimatorState::kVio) << r.final_snapshot.state_reason;
+  int valid = 0;
+  for (const PoseEstimate& p : r.poses) valid += p.valid ? 1 : 0;
+  EXPECT_GT(valid, 150);  // 10 Hz camera, initialized within the first seconds
+  // Local poses: after removing the initial offset, the path length matches truth within 5 %.
+  double len_est = 0, len_gt = 0;
+  const PoseEstimate* prev = nullptr;
+  dataset::StampedPose g0, g1;
+  for (const PoseEstimate& p : r.poses) {
+    if (!p.valid) continue;
+    if (prev && TruthAt(ds.groundtruth, prev->t_ns, &g0) && TruthAt(ds.groundtruth, p.t_ns, &g1)) {
+      len_est += (p.p_w - prev->p_w).norm();
+      len_gt += (g1.p - g0.p).norm();
+    }
+    prev = &p;
+  }
+  ASSERT_GT(len_gt, 50.0);
+  EXPECT_NEAR(len_est / len_gt, 1.0, 0.05);
+}
+
+TEST(EstimatorDataset, GvinsRecoversYawOffsetAndAnchor) {
+  LOAD_OR_SKIP("bridge01", ds);  // open sky: GNSS errors are noise, not NLOS
+  const FeedResult r = FeedDataset(ds, OptionsFor(ds.info, "gvins"), FeedConfig{});
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.final_snapshot.state, EstimatorState::kGnssVio) << r.final_snapshot.state_reason;
+  const Eigen::Vector3d anchor = AnchorEcef(ds.info);
+  const Lla a = EcefToLla(anchor);
+  const Eigen::Matrix3d R_enu_ecef = RotEnuFromEcef(a.lat_rad, a.lon_rad);
+  int n = 0;
+  double max_yaw_err = 0, sum_pos2 = 0, max_anchor_err = 0;
+  for (const PoseEstimate& p : r.poses) {
+    if (!p.global_valid || !p.valid || NsToSec(p.t_ns - r.t0) < 20.0) continue;
+    dataset::StampedPose g;
+    if (!TruthAt(ds.groundtruth, p.t_ns, &g)) continue;
+    ++n;
+    // Yaw offset psi: truth yaw in ENU minus the estimator's yaw in its local world frame.
+    const double psi_truth = Yaw(g.q) - Yaw(p.q_w_b);
+    max_yaw_err = std::max(max_yaw_err, std::abs(std::remainder(p.yaw_offset_rad - psi_truth, 2 * kPi)));
+    // Anchor: origin of the local world frame in ENU implied by the truth and the estimated psi.
+    const Eigen::Vector3d anchor_truth_enu =
+        g.p - Eigen::AngleAxisd(p.yaw_offset_rad, Eigen::Vector3d::UnitZ()) * p.p_w;
+    const Eigen::Vector3d anchor_est_enu = R_enu_ecef * (p.anchor_ecef - anchor);
+    max_anchor_err = std::max(max_anchor_err, (anchor_est_enu - anchor_truth_enu).head<2>().norm());
+    sum_pos2 += (R_enu_ecef * (p.p_ecef - anchor) - g.p).squaredNorm();
+  }
+  ASSERT_GT(n, 200);
+  EXPECT_LT(max_yaw_err * kRadToDeg, 3.0);
+  EXPECT_LT(max_anchor_err, 3.0);
+  EXPECT_LT(std::sqrt(sum_pos2 / n), 2.0);
+}
+
+TEST(EstimatorDataset, NlosSatelliteNeverContributesAResidual) {
+  LOAD_OR_SKIP("street01", ds);
+  const FeedResult r = FeedDataset(ds, OptionsFor(ds.info, "skygvins-otsu"), FeedConfig{});
+  ASSERT_TRUE(r.ok) << r.error;
+  int nlos = 0, used_with_residual = 0, epochs = 0;
+  for (const testing::EpochView& v : r.views) {
+    if (v.sats.empty()) continue;
+    ++epochs;
+    for (const SatelliteRecord& s : v.sats) {
+      if (s.verdict == SkyVerdict::kNlos) {
+        ++nlos;
+        EXPECT_FALSE(s.used) << s.id.ToString() << " at " << v.sats_t_ns;
+        EXPECT_EQ(s.reason, SatReason::kNlos) << s.id.ToString();
+        EXPECT_FALSE(s.has_residual) << s.id.ToString() << " at " << v.sats_t_ns;
+      }
+      if (s.used && s.has_residual) ++used_with_residual;
+    }
+  }
+  EXPECT_GT(epochs, 100);
+  EXPECT_GT(nlos, 100);              // street01 is a canyon: the mask must call some satellites NLOS
+  EXPECT_GT(used_with_residual, 500);  // and the LOS ones are fused
+  EXPECT_EQ(r.final_snapshot.state, EstimatorState::kGnssVio) << r.final_snapshot.state_reason;
+}
+
+TEST(EstimatorDataset, GnssOutageDegradesThenReanchorsWithoutJump) {
+  LOAD_OR_SKIP("street01", ds);
+  FeedConfig cfg;
+  cfg.outage_t0 = 25.0;
+  cfg.outage_t1 = 45.0;
+  const FeedResult r = FeedDataset(ds, OptionsFor(ds.info, "skygvins-otsu"), cfg);
+  ASSERT_TRUE(r.ok) << r.error;
+  bool fused_before = false, degraded_during = false;
+  double back_at = -1;
+  for (const testing::EpochView& v : r.views) {
+    const double t = NsToSec(v.t_ns - r.t0);
+    if (t > 20 && t < 25) fused_before = fused_before || v.state == EstimatorState::kGnssVio;
+    if (t > 30 && t < 45 && v.state == EstimatorState::kDegraded) degraded_during = true;
+    if (t > 30 && t < 45) {
+      EXPECT_NE(v.state, EstimatorState::kGnssVio) << t << " s: " << v.reason;
+    }
+    if (t >= 45 && back_at < 0 && v.state == EstimatorState::kGnssVio) back_at = t;
+  }
+  EXPECT_TRUE(fused_before);
+  EXPECT_TRUE(degraded_during);
+  ASSERT_GE(back_at, 45.0);
+  EXPECT_LE(back_at - 45.0, 1.0 + 1e-6);  // within 10 epochs of 10 Hz GNSS
+  // No jump beyond 3 sigma: consecutive global positions differ by their velocity-predicted motion
+  // within three times the claimed standard deviation.
+  const Eigen::Vector3d anchor = AnchorEcef(ds.info);
+  const Lla a = EcefToLla(anchor);
+  const Eigen::Matrix3d R_enu_ecef = RotEnuFromEcef(a.lat_rad, a.lon_rad);
+  const PoseEstimate* prev = nullptr;
+  double worst = 0;
+  for (const PoseEstimate& p : r.poses) {
+    if (!p.global_valid) continue;
+    if (prev && NsToSec(p.t_ns - r.t0) > 44 && NsToSec(p.t_ns - r.t0) < 50) {
+      const double dt = NsToSec(p.t_ns - prev->t_ns);
+      const Eigen::Vector3d jump = R_enu_ecef * (p.p_ecef - prev->p_ecef) - prev->v_enu * dt;
+      const double sigma = std::sqrt(prev->cov_p_enu.trace());
+      worst = std::max(worst, jump.norm() / sigma);
+    }
+    prev = &p;
+  }
+  EXPECT_LT(worst, 3.0);
+}
+
+}  // namespace
+}  // namespace skygvins::fusion
