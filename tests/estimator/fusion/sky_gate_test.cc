@@ -66,9 +66,26 @@ TEST(SkyGate, NoImageNearTheEpochFallsBack) {
   SkyGate gate(o);
   const TimeNs t = 1'000'000'000'000;
   gate.AddImage(HalfSky(t, o.sky.camera.width, o.sky.camera.height, o.sky.camera.cy));
-  SkyQuery q = gate.Query(t + SecToNs(o.sky.max_image_offset_s) + 1, SkyGate::Attitude{});
+  // An image later than the epoch is only used within max_image_offset_s.
+  SkyQuery q = gate.Query(t - SecToNs(o.sky.max_image_offset_s) - 1, SkyGate::Attitude{});
   EXPECT_FALSE(q.classify);
   EXPECT_NE(q.status.find("no sky image within"), std::string::npos) << q.status;
+  // An earlier one is reused (current attitude) up to max_mask_reuse_s, not beyond.
+  q = gate.Query(t + SecToNs(o.sky.max_mask_reuse_s) + 1, SkyGate::Attitude{});
+  EXPECT_FALSE(q.classify);
+  EXPECT_NE(q.status.find("no sky image within"), std::string::npos) << q.status;
+}
+
+TEST(SkyGate, SlowSkyCameraMaskIsReusedWithinTheBound) {
+  EstimatorOptions o;
+  ASSERT_GT(o.sky.max_mask_reuse_s, o.sky.max_image_offset_s);
+  SkyGate gate(o);
+  const TimeNs t = 1'000'000'000'000;
+  gate.AddImage(HalfSky(t, o.sky.camera.width, o.sky.camera.height, o.sky.camera.cy));
+  const Eigen::Vector3d rcv = testing::TestReceiverEcef();
+  const SkyQuery q = gate.Query(t + SecToNs(o.sky.max_mask_reuse_s), SkyGate::Attitude{rcv, 0.0, Eigen::Quaterniond::Identity()});
+  EXPECT_TRUE(q.classify) << q.status;
+  EXPECT_NE(q.status.find("reused"), std::string::npos) << q.status;
 }
 
 TEST(SkyGate, BlackImageIsFlaggedAndGivesUnknown) {
