@@ -18,7 +18,7 @@ skygvins_add_test(sim_test
   SOURCES world_test.cc imu_consistency_test.cc camera_projection_test.cc determinism_test.cc
   DEPS skygvins::sim LABELS unit TIMEOUT 600)
 skygvins_add_test(sim_gnss_test SOURCES gnss_sim_test.cc DEPS skygvins::sim LABELS unit FIXTURES SIM_DATA TIMEOUT 600)
-skygvins_add_test(sim_fixture_test SOURCES fixture_test.cc sky_render_test.cc DEPS skygvins::dataset skygvins::camera
+skygvins_add_test(sim_fixture_test SOURCES fixture_test.cc sky_render_test.cc DEPS skygvins::dataset skygvins::camera skygvins::sky
                   LABELS unit FIXTURES SIM_DATA)
 target_link_libraries(sim_fixture_test PRIVATE ${OpenCV_LIBS})
 add_test(NAME skygvins_eval_cli COMMAND ${CMAKE_COMMAND} -DSKYGVINS=$<TARGET_FILE:skygvins>

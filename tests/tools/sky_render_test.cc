@@ -1,9 +1,10 @@
-// Rendered sky images (fixture datasets): Otsu on the image agrees with the ground-truth mask
+// Rendered sky images (fixture datasets): the sky module's segmentation agrees with the ground-truth mask
 // (IoU reported per scenario), and the mask agrees with the GNSS ray casting: satellites labelled
 // LOS project onto sky pixels, blocked/NLOS ones onto non-sky pixels.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <map>
 
 #include <opencv2/core.hpp>
@@ -11,6 +12,8 @@
 
 #include "estimator/camera/camera_model.h"
 #include "estimator/common/constants.h"
+#include "estimator/sky/segmentation.h"
+#include "estimator/sky/valid_region.h"
 #include "tools/dataset/dataset.h"
 
 namespace skygvins::dataset {
@@ -27,56 +30,67 @@ std::unique_ptr<camera::CameraModel> SkyModel(const CameraIntrinsics& K) {
 
 class SkyFixture : public ::testing::TestWithParam<std::string> {};
 
-// Otsu's threshold on the grey image after a 5x5 mean blur (the paper's pipeline), inside the
-// lens circle; sky = bright. The sky module's own segmentation replaces this once it is on main.
-TEST_P(SkyFixture, OtsuAgreesWithGroundTruthMask) {
+// The sky module's segmentation (estimator/sky) on the rendered images against the ground-truth
+// masks, inside the lens' valid region: the paper's Otsu pipeline and our best method, IoU reported.
+TEST_P(SkyFixture, SegmentationAgreesWithGroundTruthMask) {
   Dataset d;
   std::string err;
   ASSERT_TRUE(LoadDataset(std::string(SKYGVINS_BINARY_DIR) + "/testdata/" + GetParam(), &d, &err)) << err;
   ASSERT_EQ(d.sky_images.size(), 61u);
-  double iou_sum = 0, iou_built_sum = 0;
-  int n = 0, n_built = 0;
-  for (size_t k = 0; k < d.sky_images.size(); k += 5) {
-    cv::Mat img, gt, grey, blur, seg;
-    ASSERT_TRUE(ReadPng(d.sky_images[k].path, true, &img, &err)) << err;
-    ASSERT_TRUE(ReadPng(d.sky_masks[k].path, false, &gt, &err)) << err;
-    ASSERT_EQ(img.cols, 1280);
-    ASSERT_EQ(img.rows, 1024);
-    cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
-    cv::blur(grey, blur, cv::Size(5, 5));
-    // Lens circle: pixels that are not pure black in the raw image.
-    cv::Mat valid = grey > 0;
-    cv::Mat inside;
-    blur.copyTo(inside, valid);
-    cv::Mat vals;
-    inside.reshape(1, 1).copyTo(vals);
-    std::vector<uint8_t> pix;
-    for (int i = 0; i < blur.rows; ++i)
-      for (int j = 0; j < blur.cols; ++j)
-        if (valid.at<uint8_t>(i, j)) pix.push_back(blur.at<uint8_t>(i, j));
-    cv::Mat pm(1, static_cast<int>(pix.size()), CV_8U, pix.data());
-    cv::Mat dummy;
-    const double thr = cv::threshold(pm, dummy, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-    seg = (blur > thr) & valid;
-    const double inter = cv::countNonZero(seg & gt), uni = cv::countNonZero(seg | gt);
-    const double iou = uni > 0 ? inter / uni : 1.0;
-    iou_sum += iou;
-    ++n;
-    // Frames with at least 10 % non-sky inside the lens: where a global threshold has two classes.
-    if (cv::countNonZero(valid & ~gt) > 0.1 * cv::countNonZero(valid)) {
-      iou_built_sum += iou;
-      ++n_built;
+  auto model = SkyModel(d.info.sky.intrinsics);
+  ASSERT_TRUE(model);
+  const sky::ValidRegion region = sky::ValidRegion::FromCamera(*model);
+  for (const auto method : {sky::SegmentationMethod::kOtsu, sky::kBestSegmentationMethod}) {
+    sky::SegmentationOptions opt;
+    opt.method = method;
+    double iou_sum = 0, iou_built_sum = 0;
+    int n = 0, n_built = 0, n_flagged = 0;
+    for (size_t k = 0; k < d.sky_images.size(); k += 5) {
+      cv::Mat img, gt;
+      ASSERT_TRUE(ReadPng(d.sky_images[k].path, true, &img, &err)) << err;
+      ASSERT_TRUE(ReadPng(d.sky_masks[k].path, false, &gt, &err)) << err;
+      ASSERT_EQ(img.cols, 1280);
+      ASSERT_EQ(img.rows, 1024);
+      const sky::ImageView view{img.cols, img.rows, sky::PixelFormat::kBgr8, img.step, img.data};
+      sky::SegmentationResult res;
+      sky::Segment(view, region, opt, nullptr, nullptr, &res);
+      sky::Mask truth;
+      truth.Reset(gt.cols, gt.rows);
+      for (int y = 0; y < gt.rows; ++y) std::memcpy(truth.row(y), gt.ptr<uint8_t>(y), gt.cols);
+      if (!res.ok()) {
+        // Flagged (e.g. IMPLAUSIBLE_SKY_FRACTION on a nearly all-sky open-road frame): never
+        // silently trusted. The flag must be justified by the truth: such frames are > 90 % sky.
+        size_t sky_px = 0;
+        for (int y = 0; y < gt.rows; ++y)
+          for (int x = region.rows[y].begin; x < region.rows[y].end; ++x) sky_px += truth.at(x, y) > 0;
+        EXPECT_GT(static_cast<double>(sky_px) / region.Area(), 0.9) << res.reason;
+        ++n_flagged;
+        continue;
+      }
+      const double iou = sky::SkyIou(res.sky, truth, region);
+      iou_sum += iou;
+      ++n;
+      // Frames with at least 10 % non-sky in the region: where a global threshold has two classes.
+      size_t non_sky = 0;
+      for (int y = 0; y < gt.rows; ++y)
+        for (int x = region.rows[y].begin; x < region.rows[y].end; ++x) non_sky += truth.at(x, y) == 0;
+      if (non_sky > 0.1 * region.Area()) {
+        iou_built_sum += iou;
+        ++n_built;
+      }
     }
-  }
-  const double iou = iou_sum / n;
-  std::printf("sky IoU (Otsu, grey, 5x5 mean) %s: %.3f over %d images; %.3f over the %d with >= 10%% non-sky\n",
-              GetParam().c_str(), iou, n, n_built ? iou_built_sum / n_built : 0.0, n_built);
-  RecordProperty("otsu_iou", std::to_string(iou));
-  // A nearly all-sky image has one class only, and Otsu splits the sky gradient in two (the known
-  // weakness of a global threshold in the open), hence the lower bound over all frames.
-  EXPECT_GT(iou, 0.6);
-  if (n_built > 0) {
-    EXPECT_GT(iou_built_sum / n_built, 0.85);
+    const double iou = n ? iou_sum / n : 0.0, iou_built = n_built ? iou_built_sum / n_built : 0.0;
+    std::printf("sky IoU %-6s %s: %.3f over %d images (%d flagged degenerate); %.3f over the %d with >= 10%% non-sky\n",
+                sky::SegmentationMethodName(method), GetParam().c_str(), iou, n, n_flagged, iou_built, n_built);
+    RecordProperty(std::string("iou_") + sky::SegmentationMethodName(method), std::to_string(iou));
+    EXPECT_EQ(n + n_flagged, 13);
+    if (n == 0) continue;  // every frame flagged (checked above): nothing to score
+    // Nearly all-sky frames have one class only and a global threshold splits the sky gradient
+    // in two (its known weakness in the open), hence the weaker bound over all frames.
+    EXPECT_GT(iou, 0.6);
+    if (n_built > 0) {
+      EXPECT_GT(iou_built, 0.85);
+    }
   }
 }
 

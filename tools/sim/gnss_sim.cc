@@ -222,7 +222,7 @@ class GnssHook final : public SensorHook {
   Path TracePath(const Eigen::Vector3d& p_ant, const Eigen::Vector3d& p_s_enu) {
     Path direct;
     const Eigen::Vector3d u = (p_s_enu - p_ant).normalized();
-    if (!ctx_.world.Occluded(p_ant, u, 1e8)) {
+    if (!ctx_.world.BelowSkyline(u) && !ctx_.world.Occluded(p_ant, u, 1e8)) {
       direct.ok = true;
       direct.mirror_enu = p_ant;
       return direct;
@@ -246,7 +246,7 @@ class GnssHook final : public SensorHook {
       const Eigen::Vector3d leg = q - p_ant;
       const double leg_len = leg.norm();
       if (ctx_.world.Occluded(p_ant, leg / leg_len, leg_len - 0.05)) continue;
-      if (ctx_.world.Occluded(q + 0.05 * n, u_m, 1e8)) continue;
+      if (ctx_.world.BelowSkyline(u_m) || ctx_.world.Occluded(q + 0.05 * n, u_m, 1e8)) continue;
       best.ok = true;
       best.extra_m = extra;
       best.mirror_enu = p_m;

@@ -40,11 +40,7 @@ void BuildCity(const ScenarioParams& p, Rng& rng, World* w) {
           // Heights skewed towards the lower half (few towers), quantised to 3 m storeys.
           const double u = rng.Uniform();
           const double h = p.building_min_h + (p.building_max_h - p.building_min_h) * u * u;
-          // Near the start of the route (open area at (-open_start, 0)) buildings stay below 35 deg
-          // elevation, a district edge, so the initialization run sees open sky.
-          const double d_start = std::hypot(std::max(0.0, box.lo.x() + p.open_start_m), std::abs(box.lo.y()) > std::abs(box.hi.y()) ? std::abs(box.hi.y()) : std::abs(box.lo.y()));
-          const double h_cap = std::max(6.0, std::tan(35.0 * kDeg) * d_start);
-          box.hi.z() = std::max(3.0, std::round(std::min(h, h_cap) / 3.0) * 3.0);
+          box.hi.z() = std::max(3.0, std::round(h / 3.0) * 3.0);
           box.kind = ObjectKind::kBuilding;
           box.albedo = static_cast<float>(rng.Uniform(0.25, 0.6));
           box.texture_seed = static_cast<uint32_t>(rng.NextU64());
@@ -199,19 +195,20 @@ bool GetScenario(const std::string& name, ScenarioParams* out) {
     p.pitch_m = 75, p.road_width_m = 14, p.blocks_x = 6, p.blocks_y = 6;
     p.building_min_h = 9, p.building_max_h = 60, p.setback_m = 4, p.gap_prob = 0.12;
     p.tree_spacing_m = 9, p.tree_radius_m = 2.8, p.tree_z_lo = 3.0, p.tree_z_hi = 9.0;
-    p.open_start_m = 50, p.speed_mps = 2.0;
+    p.open_start_m = 50, p.speed_mps = 2.0, p.skyline_base_deg = 3, p.skyline_amp_deg = 5;
   } else if (name == "street02") {  // deep canyon
     p.pitch_m = 60, p.road_width_m = 12, p.blocks_x = 6, p.blocks_y = 6;
     p.building_min_h = 30, p.building_max_h = 110, p.building_min_w = 12, p.building_max_w = 24;
     p.setback_m = 1.5, p.gap_prob = 0.03, p.tree_spacing_m = 14, p.tree_radius_m = 2.2;
     p.tree_z_lo = 3.0, p.tree_z_hi = 7.0, p.open_start_m = 50, p.speed_mps = 1.8;
+    p.skyline_base_deg = 4, p.skyline_amp_deg = 8;
   } else if (name == "street03") {  // wide open road
     p.pitch_m = 140, p.road_width_m = 44, p.blocks_x = 4, p.blocks_y = 4;
     p.building_min_h = 6, p.building_max_h = 18, p.building_min_w = 18, p.building_max_w = 40;
     p.setback_m = 14, p.gap_prob = 0.35, p.tree_spacing_m = 30, p.tree_radius_m = 2.0;
     p.tree_z_lo = 2.5, p.tree_z_hi = 6.0, p.open_start_m = 60, p.speed_mps = 2.5;
   } else if (name == "bridge01") {  // elevated bridge, back and forth
-    p.bridge = true, p.open_start_m = 60, p.speed_mps = 2.2;
+    p.bridge = true, p.open_start_m = 60, p.speed_mps = 2.2, p.skyline_base_deg = 1.5, p.skyline_amp_deg = 3;
   } else {
     return false;
   }
@@ -229,6 +226,7 @@ void BuildScenario(const ScenarioParams& p, uint64_t seed, double length_m, Worl
     BuildCity(p, world_rng, world);
     CityRoute(p, route_rng, length_m, route);
   }
+  world->SetSkyline(seed, p.skyline_base_deg, p.skyline_amp_deg);
   world->Finalize();
 }
 

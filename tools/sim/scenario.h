@@ -30,6 +30,7 @@ struct ScenarioParams {
   double open_start_m = 60;    // straight run in the open before the city
   double speed_mps = 2.0;
   bool bridge = false;
+  double skyline_base_deg = 2, skyline_amp_deg = 4;  // distant skyline beyond the modelled area
 };
 
 // Known scenario names; false if unknown.

@@ -229,7 +229,15 @@ void SkyRenderer::Render(const Eigen::Isometry3d& T_w_c, uint64_t frame_seed, cv
             hit = {t, ObjectKind::kTree, -1 - c.index, n};
           }
         }
-        if (!found) {
+        if (!found && world_.BelowSkyline(dd)) {
+          // Distant skyline: hazy silhouettes, darker towards the ground.
+          const float k = 1.0f / (1.0f + d.z());
+          const int i_d = std::clamp(static_cast<int>((d.x() * k + 1) * 0.5f * kDome), 0, kDome - 1);
+          const int j_d = std::clamp(static_cast<int>((d.y() * k + 1) * 0.5f * kDome), 0, kDome - 1);
+          const uint8_t* dc = &dome_[(static_cast<size_t>(j_d) * kDome + i_d) * 3];
+          const float haze = 0.45f + 0.1f * ValueNoise(az * 60.0f, d.z() * 200.0f, 5u);
+          col = haze * Eigen::Vector3f(dc[0], dc[1], dc[2]);
+        } else if (!found) {
           sky = true;
           const float k = 1.0f / (1.0f + d.z());
           const int i_d = std::clamp(static_cast<int>((d.x() * k + 1) * 0.5f * kDome), 0, kDome - 1);

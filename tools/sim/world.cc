@@ -1,5 +1,7 @@
 #include "tools/sim/world.h"
 
+#include "tools/sim/rng.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -189,6 +191,45 @@ bool World::Cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_ma
     if (t_cell_start == inf) break;
   }
   return found;
+}
+
+void World::SetSkyline(uint64_t seed, double base_deg, double amp_deg) {
+  Rng rng(seed, 0x5C71);
+  // Smooth periodic profile: sum of a few random harmonics, normalised to [0, 1].
+  double a[6], ph[6];
+  for (int k = 0; k < 6; ++k) {
+    a[k] = rng.Uniform(0.3, 1.0) / (k + 1);
+    ph[k] = rng.Uniform(0, 6.283185307179586);
+  }
+  std::vector<double> v(360);
+  double lo = 1e9, hi = -1e9;
+  for (int i = 0; i < 360; ++i) {
+    const double az = i * 3.141592653589793 / 180;
+    double x = 0;
+    for (int k = 0; k < 6; ++k) x += a[k] * std::sin((3 * k + 2) * az + ph[k]);
+    x += 0.25 * rng.Uniform(-1, 1);  // small building-scale jitter
+    v[i] = x;
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+  }
+  skyline_.resize(360);
+  for (int i = 0; i < 360; ++i) skyline_[i] = (base_deg + amp_deg * (v[i] - lo) / (hi - lo)) * 3.141592653589793 / 180;
+}
+
+double World::SkylineElevation(double az) const {
+  if (skyline_.empty()) return 0;
+  double deg = az * 180 / 3.141592653589793;
+  deg = std::fmod(deg, 360.0);
+  if (deg < 0) deg += 360;
+  const int i = static_cast<int>(deg) % 360;
+  const double f = deg - std::floor(deg);
+  return skyline_[i] * (1 - f) + skyline_[(i + 1) % 360] * f;
+}
+
+bool World::BelowSkyline(const Eigen::Vector3d& d) const {
+  if (skyline_.empty()) return false;
+  const double el = std::asin(std::clamp(d.z(), -1.0, 1.0));
+  return el < SkylineElevation(std::atan2(d.x(), d.y()));
 }
 
 void World::FacadesNear(const Eigen::Vector3d& p, double max_dist, std::vector<Facade>* out) const {

@@ -64,6 +64,13 @@ class World {
   // Building facades whose plane is within max_dist of p horizontally and that face p.
   void FacadesNear(const Eigen::Vector3d& p, double max_dist, std::vector<Facade>* out) const;
 
+  // Distant skyline (far buildings and trees beyond the modelled area), as an elevation profile
+  // over azimuth, the same from everywhere in the scene: base + amp * smooth noise(az), in degrees.
+  void SetSkyline(uint64_t seed, double base_deg, double amp_deg);
+  double SkylineElevation(double az_rad) const;  // rad; 0 if no skyline was set
+  // Direction d (unit, ENU) below the distant skyline?
+  bool BelowSkyline(const Eigen::Vector3d& d) const;
+
   // Ray-object primitives (public for tests).
   static bool RayBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Box& b, double t_max, double* t,
                      Eigen::Vector3d* n, double t_min);
@@ -79,6 +86,7 @@ class World {
   int nx_ = 0, ny_ = 0;
   std::vector<std::vector<int>> cells_;
   double max_z_ = 0;
+  std::vector<double> skyline_;  // elevation (rad) at 1 deg azimuth steps
   mutable std::vector<uint32_t> stamp_;  // per object "already tested" marks (Cast is single-threaded)
   mutable uint32_t stamp_now_ = 0;
 };
