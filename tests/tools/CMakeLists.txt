@@ -24,3 +24,8 @@ target_link_libraries(sim_fixture_test PRIVATE ${OpenCV_LIBS})
 add_test(NAME skygvins_eval_cli COMMAND ${CMAKE_COMMAND} -DSKYGVINS=$<TARGET_FILE:skygvins>
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/eval_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/eval_cli_test.cmake)
 set_tests_properties(skygvins_eval_cli PROPERTIES LABELS unit TIMEOUT 60)
+# `skygvins spp` vs rnx2rtkp on the simulated RINEX (runs the built skygvins binary).
+skygvins_add_test(sim_spp_rtklib_test SOURCES spp_rtklib_sim_test.cc DEPS skygvins::gnss LABELS unit
+                  FIXTURES SIM_DATA TIMEOUT 300)
+target_compile_definitions(sim_spp_rtklib_test PRIVATE SKYGVINS_EXE="$<TARGET_FILE:skygvins>")
+add_dependencies(sim_spp_rtklib_test skygvins)

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <istream>
 
 namespace skygvins::dataset {
@@ -93,6 +94,34 @@ bool LineReader::Next(std::string* line) {
     return true;
   }
   return false;
+}
+
+bool ReadCsvRows(std::istream& in, const std::string& source, char sep, const CsvRowFn& row, std::string* error) {
+  LineReader lr(in, source);
+  std::string line;
+  while (lr.Next(&line)) {
+    const char s = sep != 0 ? sep : (line.find(',') != std::string::npos ? ',' : ' ');
+    const std::string problem = row(SplitFields(line, s));
+    if (!problem.empty()) {
+      if (error) *error = lr.Where() + ": " + problem;
+      return false;
+    }
+  }
+  return true;
+}
+
+bool ReadCsvFile(const std::string& path, char sep, const CsvRowFn& row, std::string* error) {
+  std::ifstream f(path);
+  if (!f) {
+    if (error) *error = path + ": cannot open";
+    return false;
+  }
+  return ReadCsvRows(f, path, sep, row, error);
+}
+
+std::string CheckColumnCount(const std::vector<std::string_view>& fields, size_t n, const char* names) {
+  if (fields.size() == n) return {};
+  return "expected " + std::to_string(n) + " columns (" + names + "), got " + std::to_string(fields.size());
 }
 
 }  // namespace skygvins::dataset

@@ -1,6 +1,7 @@
 #pragma once
 // Small strict CSV helpers shared by the dataset readers: every failure names source:line and column.
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <string_view>
@@ -29,5 +30,16 @@ class LineReader {
   std::string source_;
   int line_no_ = 0;
 };
+
+// Reads every data row of a CSV stream (LineReader rules), split with SplitFields on `sep`, or with
+// sep == 0 on ',' when the line has one and on whitespace otherwise (TUM). `row` returns an empty
+// string to go on, or what is wrong with the row ("column u: not a finite number"); the first problem
+// ends the reading and is returned in `error` as "source:line: problem". Every dataset reader uses it.
+using CsvRowFn = std::function<std::string(const std::vector<std::string_view>& fields)>;
+bool ReadCsvRows(std::istream& in, const std::string& source, char sep, const CsvRowFn& row, std::string* error);
+// ReadCsvRows on a file; "path: cannot open" when it cannot be read.
+bool ReadCsvFile(const std::string& path, char sep, const CsvRowFn& row, std::string* error);
+// "" when `fields` has `n` columns, else "expected n columns (names), got m".
+std::string CheckColumnCount(const std::vector<std::string_view>& fields, size_t n, const char* names);
 
 }  // namespace skygvins::dataset

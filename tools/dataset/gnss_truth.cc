@@ -1,18 +1,11 @@
 #include "tools/dataset/gnss_truth.h"
 
 #include <cstdio>
-#include <fstream>
 #include <ostream>
 
 #include "tools/dataset/csv_util.h"
 
 namespace skygvins::dataset {
-namespace {
-bool Fail(std::string* error, const std::string& msg) {
-  if (error) *error = msg;
-  return false;
-}
-}  // namespace
 
 const char* SignalLabelName(SignalLabel l) {
   switch (l) {
@@ -23,36 +16,52 @@ const char* SignalLabelName(SignalLabel l) {
   return "?";
 }
 
-bool ParseGnssTruthCsv(std::istream& in, const std::string& source, std::vector<GnssTruthRow>* out,
-                       std::string* error) {
-  LineReader lr(in, source);
-  std::string line;
-  out->clear();
-  static const char* kCols[] = {"az_deg", "el_deg", "range_m", "extra_delay_m", "cn0_dbhz", "iono_m", "tropo_m"};
-  while (lr.Next(&line)) {
-    auto f = SplitFields(line, ',');
-    if (f.size() != 10) return Fail(error, lr.Where() + ": expected 10 columns, got " + std::to_string(f.size()));
+namespace {
+
+CsvRowFn TruthRowReader(std::vector<GnssTruthRow>* out) {
+  return [out](const std::vector<std::string_view>& f) -> std::string {
+    static const char* kCols[] = {"az_deg", "el_deg", "range_m", "extra_delay_m", "cn0_dbhz", "iono_m", "tropo_m"};
+    if (f.size() != 10) return "expected 10 columns, got " + std::to_string(f.size());
     GnssTruthRow r;
-    if (!ParseInt64(f[0], &r.t_ns)) return Fail(error, lr.Where() + ": column timestamp: not an integer ns");
+    if (!ParseInt64(f[0], &r.t_ns)) return "column timestamp: not an integer ns";
     auto sat = SatId::Parse(f[1]);
-    if (!sat) return Fail(error, lr.Where() + ": column sat: '" + std::string(f[1]) + "' is not a satellite id");
+    if (!sat) return "column sat: '" + std::string(f[1]) + "' is not a satellite id";
     r.sat = *sat;
     if (f[2] == "LOS") r.label = SignalLabel::kLos;
     else if (f[2] == "NLOS") r.label = SignalLabel::kNlos;
     else if (f[2] == "BLOCKED") r.label = SignalLabel::kBlocked;
-    else return Fail(error, lr.Where() + ": column label: '" + std::string(f[2]) + "' is not LOS/NLOS/BLOCKED");
+    else return "column label: '" + std::string(f[2]) + "' is not LOS/NLOS/BLOCKED";
     double* dst[] = {&r.az_deg, &r.el_deg, &r.range_m, &r.extra_delay_m, &r.cn0_dbhz, &r.iono_m, &r.tropo_m};
     for (int i = 0; i < 7; ++i)
-      if (!ParseDouble(f[3 + i], dst[i])) return Fail(error, lr.Where() + ": column " + kCols[i] + ": not a number");
+      if (!ParseDouble(f[3 + i], dst[i])) return std::string("column ") + kCols[i] + ": not a number";
     out->push_back(r);
-  }
-  return true;
+    return {};
+  };
+}
+
+CsvRowFn ClockRowReader(std::vector<GnssClockTruthRow>* out) {
+  return [out](const std::vector<std::string_view>& f) -> std::string {
+    GnssClockTruthRow r;
+    bool ok = f.size() == 6 && ParseInt64(f[0], &r.t_ns);
+    for (int i = 0; ok && i < 4; ++i) ok = ParseDouble(f[1 + i], &r.bias_m[i]);
+    ok = ok && ParseDouble(f[5], &r.drift_mps);
+    if (!ok) return "expected timestamp,bias_G_m,bias_R_m,bias_E_m,bias_C_m,drift_mps";
+    out->push_back(r);
+    return {};
+  };
+}
+
+}  // namespace
+
+bool ParseGnssTruthCsv(std::istream& in, const std::string& source, std::vector<GnssTruthRow>* out,
+                       std::string* error) {
+  out->clear();
+  return ReadCsvRows(in, source, ',', TruthRowReader(out), error);
 }
 
 bool ReadGnssTruthCsv(const std::string& path, std::vector<GnssTruthRow>* out, std::string* error) {
-  std::ifstream f(path);
-  if (!f) return Fail(error, path + ": cannot open");
-  return ParseGnssTruthCsv(f, path, out, error);
+  out->clear();
+  return ReadCsvFile(path, ',', TruthRowReader(out), error);
 }
 
 void WriteGnssTruthHeader(std::ostream& out) {
@@ -68,21 +77,8 @@ void WriteGnssTruthRow(std::ostream& out, const GnssTruthRow& r) {
 }
 
 bool ReadGnssClockTruthCsv(const std::string& path, std::vector<GnssClockTruthRow>* out, std::string* error) {
-  std::ifstream in(path);
-  if (!in) return Fail(error, path + ": cannot open");
-  LineReader lr(in, path);
-  std::string line;
   out->clear();
-  while (lr.Next(&line)) {
-    auto f = SplitFields(line, ',');
-    GnssClockTruthRow r;
-    bool ok = f.size() == 6 && ParseInt64(f[0], &r.t_ns);
-    for (int i = 0; ok && i < 4; ++i) ok = ParseDouble(f[1 + i], &r.bias_m[i]);
-    ok = ok && ParseDouble(f[5], &r.drift_mps);
-    if (!ok) return Fail(error, lr.Where() + ": expected timestamp,bias_G_m,bias_R_m,bias_E_m,bias_C_m,drift_mps");
-    out->push_back(r);
-  }
-  return true;
+  return ReadCsvFile(path, ',', ClockRowReader(out), error);
 }
 
 void WriteGnssClockTruthHeader(std::ostream& out) {

@@ -1,54 +1,41 @@
 #include "tools/dataset/imu_csv.h"
 
 #include <cstdio>
-#include <fstream>
 #include <ostream>
 
 #include "tools/dataset/csv_util.h"
 
 namespace skygvins::dataset {
 
-bool ParseImuCsv(std::istream& in, const std::string& source, std::vector<ImuSample>* out, std::string* error) {
-  LineReader lr(in, source);
-  std::string line;
-  out->clear();
-  static const char* kCols[] = {"timestamp", "w_x", "w_y", "w_z", "a_x", "a_y", "a_z"};
-  while (lr.Next(&line)) {
-    auto f = SplitFields(line, ',');
-    if (f.size() != 7) {
-      if (error) *error = lr.Where() + ": expected 7 columns, got " + std::to_string(f.size());
-      return false;
-    }
+namespace {
+
+CsvRowFn ImuRowReader(std::vector<ImuSample>* out) {
+  return [out](const std::vector<std::string_view>& f) -> std::string {
+    static const char* kCols[] = {"timestamp", "w_x", "w_y", "w_z", "a_x", "a_y", "a_z"};
+    if (f.size() != 7) return "expected 7 columns, got " + std::to_string(f.size());
     ImuSample s;
-    if (!ParseInt64(f[0], &s.t_ns) || s.t_ns < 0) {
-      if (error) *error = lr.Where() + ": column timestamp: not a non-negative integer ns";
-      return false;
-    }
+    if (!ParseInt64(f[0], &s.t_ns) || s.t_ns < 0) return "column timestamp: not a non-negative integer ns";
     double v[6];
-    for (int i = 0; i < 6; ++i) {
-      if (!ParseDouble(f[i + 1], &v[i])) {
-        if (error) *error = lr.Where() + ": column " + kCols[i + 1] + ": not a finite number";
-        return false;
-      }
-    }
+    for (int i = 0; i < 6; ++i)
+      if (!ParseDouble(f[i + 1], &v[i])) return std::string("column ") + kCols[i + 1] + ": not a finite number";
     s.gyro_rad_s = Eigen::Vector3d(v[0], v[1], v[2]);
     s.accel_mps2 = Eigen::Vector3d(v[3], v[4], v[5]);
-    if (!out->empty() && s.t_ns <= out->back().t_ns) {
-      if (error) *error = lr.Where() + ": column timestamp: not strictly increasing";
-      return false;
-    }
+    if (!out->empty() && s.t_ns <= out->back().t_ns) return "column timestamp: not strictly increasing";
     out->push_back(s);
-  }
-  return true;
+    return {};
+  };
+}
+
+}  // namespace
+
+bool ParseImuCsv(std::istream& in, const std::string& source, std::vector<ImuSample>* out, std::string* error) {
+  out->clear();
+  return ReadCsvRows(in, source, ',', ImuRowReader(out), error);
 }
 
 bool ReadImuCsv(const std::string& path, std::vector<ImuSample>* out, std::string* error) {
-  std::ifstream f(path);
-  if (!f) {
-    if (error) *error = path + ": cannot open";
-    return false;
-  }
-  return ParseImuCsv(f, path, out, error);
+  out->clear();
+  return ReadCsvFile(path, ',', ImuRowReader(out), error);
 }
 
 void WriteImuCsvHeader(std::ostream& out) {

@@ -8,37 +8,37 @@
 
 namespace skygvins::dataset {
 namespace {
+
 bool Fail(std::string* error, const std::string& msg) {
   if (error) *error = msg;
   return false;
 }
+
+CsvRowFn TrackRowReader(std::vector<FeatureObs>* out) {
+  return [out](const std::vector<std::string_view>& f) -> std::string {
+    if (auto bad = CheckColumnCount(f, 4, "timestamp,track_id,u,v"); !bad.empty()) return bad;
+    FeatureObs o;
+    if (!ParseInt64(f[0], &o.t_ns) || o.t_ns < 0) return "column timestamp: not an integer ns";
+    if (!ParseInt64(f[1], &o.track_id) || o.track_id < 0) return "column track_id: not a non-negative integer";
+    if (!ParseDouble(f[2], &o.u)) return "column u: not a finite number";
+    if (!ParseDouble(f[3], &o.v)) return "column v: not a finite number";
+    if (!out->empty() && o.t_ns < out->back().t_ns)
+      return "column timestamp: decreasing (rows must be grouped by frame)";
+    out->push_back(o);
+    return {};
+  };
+}
+
 }  // namespace
 
 bool ParseTracksCsv(std::istream& in, const std::string& source, std::vector<FeatureObs>* out, std::string* error) {
-  LineReader lr(in, source);
-  std::string line;
   out->clear();
-  while (lr.Next(&line)) {
-    auto f = SplitFields(line, ',');
-    if (f.size() != 4) return Fail(error, lr.Where() + ": expected 4 columns (timestamp,track_id,u,v), got " +
-                                              std::to_string(f.size()));
-    FeatureObs o;
-    if (!ParseInt64(f[0], &o.t_ns) || o.t_ns < 0) return Fail(error, lr.Where() + ": column timestamp: not an integer ns");
-    if (!ParseInt64(f[1], &o.track_id) || o.track_id < 0)
-      return Fail(error, lr.Where() + ": column track_id: not a non-negative integer");
-    if (!ParseDouble(f[2], &o.u)) return Fail(error, lr.Where() + ": column u: not a finite number");
-    if (!ParseDouble(f[3], &o.v)) return Fail(error, lr.Where() + ": column v: not a finite number");
-    if (!out->empty() && o.t_ns < out->back().t_ns)
-      return Fail(error, lr.Where() + ": column timestamp: decreasing (rows must be grouped by frame)");
-    out->push_back(o);
-  }
-  return true;
+  return ReadCsvRows(in, source, ',', TrackRowReader(out), error);
 }
 
 bool ReadTracksCsv(const std::string& path, std::vector<FeatureObs>* out, std::string* error) {
-  std::ifstream f(path);
-  if (!f) return Fail(error, path + ": cannot open");
-  return ParseTracksCsv(f, path, out, error);
+  out->clear();
+  return ReadCsvFile(path, ',', TrackRowReader(out), error);
 }
 
 void WriteTracksCsvHeader(std::ostream& out) { out << "#timestamp [ns],track_id,u [px],v [px]\n"; }
@@ -51,22 +51,20 @@ void WriteTracksCsvRow(std::ostream& out, const FeatureObs& o) {
 }
 
 bool ReadLandmarksCsv(const std::string& path, std::vector<Landmark>* out, std::string* error) {
-  std::ifstream in(path);
-  if (!in) return Fail(error, path + ": cannot open");
-  LineReader lr(in, path);
-  std::string line;
   out->clear();
-  while (lr.Next(&line)) {
-    auto f = SplitFields(line, ',');
-    Landmark l;
-    double x, y, z;
-    if (f.size() != 4 || !ParseInt64(f[0], &l.id) || !ParseDouble(f[1], &x) || !ParseDouble(f[2], &y) ||
-        !ParseDouble(f[3], &z))
-      return Fail(error, lr.Where() + ": expected landmark_id,x,y,z");
-    l.p_w = Eigen::Vector3d(x, y, z);
-    out->push_back(l);
-  }
-  return true;
+  return ReadCsvFile(
+      path, ',',
+      [out](const std::vector<std::string_view>& f) -> std::string {
+        Landmark l;
+        double x, y, z;
+        if (f.size() != 4 || !ParseInt64(f[0], &l.id) || !ParseDouble(f[1], &x) || !ParseDouble(f[2], &y) ||
+            !ParseDouble(f[3], &z))
+          return "expected landmark_id,x,y,z";
+        l.p_w = Eigen::Vector3d(x, y, z);
+        out->push_back(l);
+        return {};
+      },
+      error);
 }
 
 bool WriteLandmarksCsv(const std::string& path, const std::vector<Landmark>& lms, std::string* error) {
@@ -83,19 +81,17 @@ bool WriteLandmarksCsv(const std::string& path, const std::vector<Landmark>& lms
 }
 
 bool ReadTrackLandmarksCsv(const std::string& path, std::vector<TrackLandmark>* out, std::string* error) {
-  std::ifstream in(path);
-  if (!in) return Fail(error, path + ": cannot open");
-  LineReader lr(in, path);
-  std::string line;
   out->clear();
-  while (lr.Next(&line)) {
-    auto f = SplitFields(line, ',');
-    TrackLandmark t;
-    if (f.size() != 2 || !ParseInt64(f[0], &t.track_id) || !ParseInt64(f[1], &t.landmark_id))
-      return Fail(error, lr.Where() + ": expected track_id,landmark_id");
-    out->push_back(t);
-  }
-  return true;
+  return ReadCsvFile(
+      path, ',',
+      [out](const std::vector<std::string_view>& f) -> std::string {
+        TrackLandmark t;
+        if (f.size() != 2 || !ParseInt64(f[0], &t.track_id) || !ParseInt64(f[1], &t.landmark_id))
+          return "expected track_id,landmark_id";
+        out->push_back(t);
+        return {};
+      },
+      error);
 }
 
 bool WriteTrackLandmarksCsv(const std::string& path, const std::vector<TrackLandmark>& v, std::string* error) {

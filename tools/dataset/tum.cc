@@ -9,52 +9,37 @@
 
 namespace skygvins::dataset {
 
-bool ParseTum(std::istream& in, const std::string& source, std::vector<StampedPose>* out, std::string* error) {
-  LineReader lr(in, source);
-  std::string line;
-  out->clear();
-  static const char* kCols[] = {"t", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
-  while (lr.Next(&line)) {
-    auto f = SplitFields(line, line.find(',') != std::string::npos ? ',' : ' ');
-    if (f.size() != 8) {
-      if (error) *error = lr.Where() + ": expected 8 columns (t tx ty tz qx qy qz qw), got " + std::to_string(f.size());
-      return false;
-    }
+namespace {
+
+CsvRowFn TumRowReader(std::vector<StampedPose>* out) {
+  return [out](const std::vector<std::string_view>& f) -> std::string {
+    static const char* kCols[] = {"t", "tx", "ty", "tz", "qx", "qy", "qz", "qw"};
+    if (auto bad = CheckColumnCount(f, 8, "t tx ty tz qx qy qz qw"); !bad.empty()) return bad;
     StampedPose p;
-    if (!ParseSecondsToNs(f[0], &p.t_ns)) {
-      if (error) *error = lr.Where() + ": column t: not a time in seconds";
-      return false;
-    }
+    if (!ParseSecondsToNs(f[0], &p.t_ns)) return "column t: not a time in seconds";
     double v[7];
-    for (int i = 0; i < 7; ++i) {
-      if (!ParseDouble(f[i + 1], &v[i])) {
-        if (error) *error = lr.Where() + ": column " + kCols[i + 1] + ": not a finite number";
-        return false;
-      }
-    }
+    for (int i = 0; i < 7; ++i)
+      if (!ParseDouble(f[i + 1], &v[i])) return std::string("column ") + kCols[i + 1] + ": not a finite number";
     p.p = Eigen::Vector3d(v[0], v[1], v[2]);
     p.q = Eigen::Quaterniond(v[6], v[3], v[4], v[5]);
-    if (std::abs(p.q.norm() - 1.0) > 1e-3) {
-      if (error) *error = lr.Where() + ": quaternion norm " + std::to_string(p.q.norm()) + " is not 1";
-      return false;
-    }
+    if (std::abs(p.q.norm() - 1.0) > 1e-3) return "quaternion norm " + std::to_string(p.q.norm()) + " is not 1";
     p.q.normalize();
-    if (!out->empty() && p.t_ns <= out->back().t_ns) {
-      if (error) *error = lr.Where() + ": column t: not strictly increasing";
-      return false;
-    }
+    if (!out->empty() && p.t_ns <= out->back().t_ns) return "column t: not strictly increasing";
     out->push_back(p);
-  }
-  return true;
+    return {};
+  };
+}
+
+}  // namespace
+
+bool ParseTum(std::istream& in, const std::string& source, std::vector<StampedPose>* out, std::string* error) {
+  out->clear();
+  return ReadCsvRows(in, source, 0, TumRowReader(out), error);
 }
 
 bool ReadTum(const std::string& path, std::vector<StampedPose>* out, std::string* error) {
-  std::ifstream f(path);
-  if (!f) {
-    if (error) *error = path + ": cannot open";
-    return false;
-  }
-  return ParseTum(f, path, out, error);
+  out->clear();
+  return ReadCsvFile(path, 0, TumRowReader(out), error);
 }
 
 void WriteTumRow(std::ostream& out, const StampedPose& p) {

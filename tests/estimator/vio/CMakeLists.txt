@@ -15,3 +15,7 @@ if(TARGET vio_run)
   set_tests_properties(vio_run_smoke PROPERTIES FIXTURES_REQUIRED SIM_DATA TIMEOUT 120 LABELS integration
                        PASS_REGULAR_EXPRESSION "ATE se3")
 endif()
+# Gauge nullspace of the marginalization prior and the KLT/RANSAC front end on synthetic images.
+skygvins_add_test(vio_marginalization_gauge_test SOURCES marginalization_gauge_test.cc DEPS skygvins::vio
+                  LABELS unit TIMEOUT 120)
+skygvins_add_test(vio_feature_tracker_test SOURCES feature_tracker_test.cc DEPS skygvins::vio LABELS unit TIMEOUT 120)

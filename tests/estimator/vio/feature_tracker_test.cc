@@ -1,0 +1,211 @@
+// Image front end (FeatureTracker) on synthetic images with a known motion: an analytic texture of
+// blurred rectangles (exactly shiftable by sub-pixel amounts), rendered at 640x480.
+//  - Pure image shifts (sub-pixel, and larger than the KLT window so the pyramid is needed): tracked
+//    features move by the shift to a tenth of a pixel and nearly all survive.
+//  - Independently moving patches over a shifted background: with an inert RANSAC threshold the KLT
+//    follows the patches (they are real outliers, not tracking losses); with the default 1 px
+//    fundamental-matrix RANSAC they are rejected while the background tracks are kept.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "estimator/vio/camera_projection.h"
+#include "estimator/vio/feature_tracker.h"
+
+namespace skygvins::vio {
+namespace {
+
+constexpr int kW = 640, kH = 480;
+
+// Axis-aligned rectangle with Gaussian-blurred edges (sigma in px): smooth, so any sub-pixel shift of
+// the scene renders exactly.
+struct Rect {
+  double x0, y0, x1, y1, amplitude;
+};
+
+double Edge(double a, double b, double x, double sigma) {
+  const double k = 1.0 / (std::sqrt(2.0) * sigma);
+  return 0.5 * (std::erf((x - a) * k) - std::erf((x - b) * k));
+}
+
+double RectValue(const Rect& r, double x, double y, double sigma = 1.0) {
+  return r.amplitude * Edge(r.x0, r.x1, x, sigma) * Edge(r.y0, r.y1, y, sigma);
+}
+
+std::vector<Rect> RandomTexture(unsigned seed, int n) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> px(-40, kW + 40), py(-40, kH + 40), size(8, 45), amp(35, 90), sign(0, 1);
+  std::vector<Rect> rects;
+  for (int i = 0; i < n; ++i) {
+    const double x = px(rng), y = py(rng);
+    rects.push_back({x, y, x + size(rng), y + size(rng), (sign(rng) < 0.5 ? -1 : 1) * amp(rng)});
+  }
+  return rects;
+}
+
+// A patch that moves on its own: an opaque square (it hides the background) with a checker inside.
+struct Mover {
+  double cx, cy;     // centre in the first image
+  double dx, dy;     // its own motion
+  double half = 16;  // half size
+};
+
+struct Image {
+  std::vector<uint8_t> px = std::vector<uint8_t>(kW * kH);
+  GrayImageView View() const { return {kW, kH, kW, px.data()}; }
+};
+
+// Renders the background texture shifted by (sx, sy) and the movers moved by t * (dx, dy).
+Image Render(const std::vector<Rect>& rects, double sx, double sy, const std::vector<Mover>& movers, double t) {
+  std::vector<double> v(kW * kH, 128.0);
+  for (const Rect& r : rects) {  // each rectangle touches only its blurred bounding box
+    const int xa = std::max(0, static_cast<int>(std::floor(r.x0 + sx - 5))), xb = std::min(kW - 1, static_cast<int>(r.x1 + sx + 5));
+    const int ya = std::max(0, static_cast<int>(std::floor(r.y0 + sy - 5))), yb = std::min(kH - 1, static_cast<int>(r.y1 + sy + 5));
+    for (int y = ya; y <= yb; ++y)
+      for (int x = xa; x <= xb; ++x) v[y * kW + x] += RectValue(r, x - sx, y - sy);
+  }
+  for (const Mover& m : movers) {
+    const double mx = m.cx + t * m.dx, my = m.cy + t * m.dy, h = m.half;
+    for (int y = std::max(0, static_cast<int>(my - h - 5)); y <= std::min(kH - 1, static_cast<int>(my + h + 5)); ++y)
+      for (int x = std::max(0, static_cast<int>(mx - h - 5)); x <= std::min(kW - 1, static_cast<int>(mx + h + 5)); ++x) {
+        const double u = x - mx, w = y - my;
+        const double inside = Edge(-h, h, u, 0.7) * Edge(-h, h, w, 0.7);
+        // Checker of four 0.5*half squares around the centre, on a mid-grey plate.
+        const double checker = 90.0 * (Edge(-h * 0.5, 0, u, 1.0) * Edge(-h * 0.5, 0, w, 1.0) +
+                                       Edge(0, h * 0.5, u, 1.0) * Edge(0, h * 0.5, w, 1.0)) -
+                               90.0 * (Edge(0, h * 0.5, u, 1.0) * Edge(-h * 0.5, 0, w, 1.0) +
+                                       Edge(-h * 0.5, 0, u, 1.0) * Edge(0, h * 0.5, w, 1.0));
+        double& p = v[y * kW + x];
+        p = (1.0 - inside) * p + inside * (120.0 + checker);
+      }
+  }
+  Image im;
+  for (int i = 0; i < kW * kH; ++i) im.px[i] = static_cast<uint8_t>(std::clamp(std::lround(v[i]), 0L, 255L));
+  return im;
+}
+
+std::shared_ptr<const CameraProjection> Camera() {
+  return std::make_shared<PinholeProjection>(460, 460, kW / 2.0, kH / 2.0, kW, kH);
+}
+
+struct Shift {
+  double dx, dy;
+};
+
+class TrackerShift : public ::testing::TestWithParam<Shift> {};
+
+TEST_P(TrackerShift, TracksAKnownShiftToATenthOfAPixel) {
+  const Shift s = GetParam();
+  const auto rects = RandomTexture(5, 260);
+  const Image a = Render(rects, 0, 0, {}, 0), b = Render(rects, s.dx, s.dy, {}, 0);
+  FeatureTracker tracker(FrontEndOptions{}, Camera());
+  const auto f1 = tracker.Track(a.View());
+  ASSERT_GE(f1.size(), 100u) << "texture too poor for the corner detector";
+  const auto f2 = tracker.Track(b.View());
+  std::map<uint64_t, FeatureObservation> first;
+  for (const auto& o : f1) first[o.id] = o;
+  std::vector<double> err;
+  int expected = 0, tracked_inside = 0;  // features whose shifted position is still well inside the image
+  auto inside = [&](const FeatureObservation& o) {
+    return o.u + s.dx > 12 && o.u + s.dx < kW - 12 && o.v + s.dy > 12 && o.v + s.dy < kH - 12;
+  };
+  for (const auto& o : f1) expected += inside(o);
+  for (const auto& o : f2) {
+    auto it = first.find(o.id);
+    if (it == first.end()) continue;  // a new corner
+    err.push_back(std::hypot(o.u - it->second.u - s.dx, o.v - it->second.v - s.dy));
+    tracked_inside += inside(it->second);
+  }
+  ASSERT_FALSE(err.empty());
+  std::sort(err.begin(), err.end());
+  const double median = err[err.size() / 2], p95 = err[err.size() * 95 / 100];
+  std::printf("shift (%.2f, %.2f): %d of %d tracked, error median %.3f px, p95 %.3f px, max %.3f px, "
+              "RANSAC rejected %d\n",
+              s.dx, s.dy, tracked_inside, expected, median, p95, err.back(), tracker.last_ransac_rejected());
+  EXPECT_GE(tracked_inside, expected * 95 / 100);
+  EXPECT_LT(median, 0.05);
+  EXPECT_LT(p95, 0.1);
+  EXPECT_LE(tracker.last_ransac_rejected(), expected / 50);  // a pure shift has no outliers
+  EXPECT_GE(tracker.last_tracked(), static_cast<int>(err.size()));  // minus those pruned by min distance
+}
+
+INSTANTIATE_TEST_SUITE_P(SubPixelAndPyramid, TrackerShift,
+                         ::testing::Values(Shift{0.37, -0.21}, Shift{2.6, 1.3}, Shift{14.3, -9.6}));
+
+// Features of the first frame that sit on a mover (within its plate, 2 px margin).
+bool OnMover(const FeatureObservation& o, const std::vector<Mover>& movers) {
+  for (const Mover& m : movers)
+    if (std::abs(o.u - m.cx) < m.half + 2 && std::abs(o.v - m.cy) < m.half + 2) return true;
+  return false;
+}
+
+struct MoverRun {
+  int movers_seen = 0, movers_kept = 0, movers_followed = 0;
+  int background_seen = 0, background_kept = 0;
+  int rejected = 0;
+};
+
+MoverRun RunMovers(double ransac_px) {
+  const auto rects = RandomTexture(9, 260);
+  std::vector<Mover> movers;
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> ang(0, 2 * M_PI), mag(4.0, 7.0);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const double a = ang(rng), r = mag(rng);
+      movers.push_back({90.0 + 150.0 * i, 90.0 + 150.0 * j, r * std::cos(a), r * std::sin(a)});
+    }
+  const Shift bg{2.5, 1.0};
+  const Image a = Render(rects, 0, 0, movers, 0), b = Render(rects, bg.dx, bg.dy, movers, 1);
+  FrontEndOptions opt;
+  opt.ransac_threshold_px = ransac_px;
+  FeatureTracker tracker(opt, Camera());
+  const auto f1 = tracker.Track(a.View());
+  const auto f2 = tracker.Track(b.View());
+  std::map<uint64_t, FeatureObservation> second;
+  for (const auto& o : f2) second[o.id] = o;
+  MoverRun run;
+  run.rejected = tracker.last_ransac_rejected();
+  for (const auto& o : f1) {
+    const auto it = second.find(o.id);
+    const bool kept = it != second.end();
+    if (OnMover(o, movers)) {
+      ++run.movers_seen;
+      if (!kept) continue;
+      ++run.movers_kept;
+      for (const Mover& m : movers)
+        if (std::abs(o.u - m.cx) < m.half + 2 && std::abs(o.v - m.cy) < m.half + 2 &&
+            std::hypot(it->second.u - o.u - m.dx, it->second.v - o.v - m.dy) < 0.5)
+          ++run.movers_followed;
+    } else if (o.u > 20 && o.u < kW - 20 && o.v > 20 && o.v < kH - 20) {
+      ++run.background_seen;
+      run.background_kept += kept && std::hypot(it->second.u - o.u - bg.dx, it->second.v - o.v - bg.dy) < 0.2;
+    }
+  }
+  return run;
+}
+
+TEST(FeatureTracker, RansacRejectsIndependentlyMovingPatches) {
+  // Control: a threshold no outlier exceeds. The KLT follows each patch with its own motion.
+  const MoverRun inert = RunMovers(1000.0);
+  ASSERT_GE(inert.movers_seen, 8) << "the detector should find the checker corners";
+  EXPECT_GE(inert.movers_followed, inert.movers_seen * 8 / 10);
+  // Default (GVINS F_threshold 1 px): the patches are rejected, the background stays.
+  const MoverRun def = RunMovers(FrontEndOptions{}.ransac_threshold_px);
+  std::printf("movers: %d seen, %d followed by KLT, %d kept after RANSAC; background: %d seen, %d kept; "
+              "RANSAC rejected %d\n",
+              def.movers_seen, inert.movers_followed, def.movers_kept, def.background_seen, def.background_kept,
+              def.rejected);
+  EXPECT_LE(def.movers_kept, def.movers_seen / 4);
+  EXPECT_GE(def.background_kept, def.background_seen * 95 / 100);
+  EXPECT_GE(def.rejected, def.movers_seen - def.movers_kept);
+}
+
+}  // namespace
+}  // namespace skygvins::vio

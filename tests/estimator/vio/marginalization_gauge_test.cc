@@ -1,0 +1,269 @@
+// Marginalization keeps VIO's gauge freedom: a visual-inertial window is unobservable in global
+// position (3) and yaw about gravity (1), nothing else (Huang et al. / OpenVINS observability
+// analysis). A prior made by MarginalizationInfo from the window's IMU and reprojection factors must
+// (a) leave those 4 directions free, whatever the linearization point, and (b) not be free in any
+// other direction when it summarises the whole window. A negative control (an absolute position
+// fix) checks that the measurement sees a smaller nullspace when there is one.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <array>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "estimator/vio/factors.h"
+#include "estimator/vio/marginalization.h"
+#include "estimator/vio/preintegration.h"
+#include "tests/estimator/vio/synthetic_scene.h"
+
+namespace skygvins::vio {
+namespace {
+
+using testing::SyntheticScene;
+
+struct Feature {
+  int anchor = -1;
+  Eigen::Vector3d pt_anchor;                             // normalized bearing in the anchor camera (z = 1)
+  std::vector<std::pair<int, Eigen::Vector3d>> others;  // (state, normalized bearing)
+  double inv_depth = 0.0;
+};
+
+// States at t_k = k * dt_s of the synthetic scene, perturbed (so the linearization point is not the
+// truth), with the IMU pre-integrated between them and features triangulated from true tracks.
+struct Window {
+  std::vector<std::array<double, 7>> pose;  // p, q (x, y, z, w)
+  std::vector<std::array<double, 9>> sb;    // v, b_a, b_g
+  std::vector<std::unique_ptr<Preintegration>> pre;
+  std::vector<Feature> features;
+  Eigen::Quaterniond q_b_c = SyntheticScene::QBodyCam();
+  Eigen::Vector3d p_b_c = SyntheticScene::PBodyCam();
+  double sqrt_info = 460.0 / 1.5;  // VINS-Mono FOCAL_LENGTH / 1.5 px
+};
+
+Window MakeWindow(int n, double dt_s, unsigned seed) {
+  const SyntheticScene scene(seed);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  Window w;
+  const ImuNoise imu_noise;
+  for (int k = 0; k < n; ++k) {
+    const double t = k * dt_s;
+    const auto s = scene.Pose(t);
+    const Eigen::Quaterniond q = Eigen::Quaterniond(s.R) *
+                                 QuatExp(0.01 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+    const Eigen::Vector3d p = s.p + 0.05 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    const Eigen::Vector3d v = s.v + 0.05 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    w.pose.push_back({p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()});
+    std::array<double, 9> sb{};
+    for (int i = 0; i < 3; ++i) {
+      sb[i] = v[i];
+      sb[3 + i] = 0.02 * noise(rng);
+      sb[6 + i] = 0.002 * noise(rng);
+    }
+    w.sb.push_back(sb);
+    if (k + 1 < n) {
+      const double rate = 200.0;
+      const int steps = static_cast<int>(dt_s * rate + 0.5);
+      const ImuSample a0 = scene.Imu(t);
+      auto pre = std::make_unique<Preintegration>(a0.acc_b, a0.gyr_b, Eigen::Vector3d::Zero(),
+                                                  Eigen::Vector3d::Zero(), imu_noise);
+      for (int i = 1; i <= steps; ++i) {
+        const ImuSample m = scene.Imu(t + i / rate);
+        pre->Push(1.0 / rate, m.acc_b, m.gyr_b);
+      }
+      w.pre.push_back(std::move(pre));
+    }
+  }
+  // Features: every landmark seen in >= 2 states, anchored at its first, 5 % depth error.
+  const PinholeProjection cam = SyntheticScene::Camera();
+  std::map<uint64_t, Feature> by_id;
+  for (int k = 0; k < n; ++k) {
+    const FeatureFrame f = scene.Frame(k * dt_s);
+    for (const auto& o : f.features) {
+      Eigen::Vector3d ray;
+      cam.Lift(Eigen::Vector2d(o.u, o.v), &ray);
+      Feature& ft = by_id[o.id];
+      if (ft.anchor < 0) {
+        ft.anchor = k;
+        ft.pt_anchor = ray / ray.z();
+        const auto s = scene.Pose(k * dt_s);
+        const Eigen::Matrix3d R_w_c = s.R * w.q_b_c.toRotationMatrix();
+        const Eigen::Vector3d p_c = R_w_c.transpose() * (scene.landmarks()[o.id - 1] - (s.p + s.R * w.p_b_c));
+        ft.inv_depth = (1.0 + 0.05 * noise(rng)) / p_c.z();
+      } else {
+        ft.others.emplace_back(k, ray / ray.z());
+      }
+    }
+  }
+  for (auto& [id, f] : by_id)
+    if (!f.others.empty()) w.features.push_back(f);
+  return w;
+}
+
+enum class Scope { kOldestOnly, kWholeWindow };
+
+// Adds the window's factors to `info`, dropping state 0 and the features anchored at it (kOldestOnly:
+// only the factors touching them, as a sliding window does) or state 0 and every feature
+// (kWholeWindow: the prior then summarises the whole window on states 1..n-1).
+void AddWindow(Window& w, Scope scope, MarginalizationInfo* info) {
+  for (size_t k = 0; k + 1 < w.pose.size(); ++k) {
+    if (scope == Scope::kOldestOnly && k > 0) break;
+    std::vector<int> drop;
+    if (k == 0) drop = {0, 1};
+    info->AddResidualBlock(CreateImuFactor(w.pre[k].get()), nullptr,
+                           {w.pose[k].data(), w.sb[k].data(), w.pose[k + 1].data(), w.sb[k + 1].data()}, drop);
+  }
+  for (Feature& f : w.features) {
+    if (scope == Scope::kOldestOnly && f.anchor != 0) continue;
+    for (const auto& [j, pt] : f.others) {
+      std::vector<int> drop = {2};
+      if (f.anchor == 0) drop.push_back(0);
+      info->AddResidualBlock(new ProjectionFactor(f.pt_anchor, pt, w.q_b_c, w.p_b_c, w.sqrt_info),
+                             new ceres::CauchyLoss(1.0),
+                             {w.pose[f.anchor].data(), w.pose[j].data(), &f.inv_depth}, drop);
+    }
+  }
+}
+
+// The 4 gauge directions in the prior's tangent coordinates (columns: x, y, z translation, then yaw
+// about the world z axis through `center`). Pose tangent [δp, δθ] with q ⊗ Exp(δθ): a yaw ε turns
+// p into p + ε z × (p - c) and gives δθ = ε R^T z; a speed-bias block [v, b_a, b_g] gets δv = ε z × v.
+Eigen::MatrixXd GaugeBasis(const MarginalizationInfo& info, const Eigen::Vector3d& center) {
+  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(info.tangent_dim(), 4);
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  int off = 0;
+  for (size_t b = 0; b < info.kept_sizes().size(); ++b) {
+    const Eigen::VectorXd& x0 = info.kept_values()[b];
+    if (info.kept_sizes()[b] == 7) {
+      const Eigen::Vector3d p = x0.head<3>();
+      const Eigen::Quaterniond q(x0[6], x0[3], x0[4], x0[5]);
+      N.block<3, 3>(off, 0).setIdentity();
+      N.block<3, 1>(off, 3) = z.cross(p - center);
+      N.block<3, 1>(off + 3, 3) = q.conjugate() * z;
+    } else if (info.kept_sizes()[b] == 9) {
+      N.block<3, 1>(off, 3) = z.cross(Eigen::Vector3d(x0.head<3>()));
+    } else {
+      ADD_FAILURE() << "unexpected kept block of size " << info.kept_sizes()[b];
+    }
+    off += info.kept_tangent_sizes()[b];
+  }
+  return N;
+}
+
+// Jacobi-scaled spectrum: D H D with D = diag(H)^-1/2 has the same nullspace dimension as H and
+// comparable eigenvalues across blocks of very different information (IMU biases vs. positions).
+struct Spectrum {
+  Eigen::VectorXd eigenvalues;  // ascending, of D H D
+  Eigen::VectorXd d;            // the scaling
+};
+Spectrum ScaledSpectrum(const Eigen::MatrixXd& H) {
+  Spectrum s;
+  s.d = H.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd S = s.d.asDiagonal() * H * s.d.asDiagonal();
+  s.eigenvalues = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (S + S.transpose())).eigenvalues();
+  return s;
+}
+
+// How much the prior constrains span(N): |H U| / |H| for an orthonormal basis U of span(N) (unscaled:
+// the Jacobi scaling would amplify round-off in blocks with little information).
+double GaugeLeak(const Eigen::MatrixXd& H, const Eigen::MatrixXd& N) {
+  const Eigen::MatrixXd U =
+      Eigen::HouseholderQR<Eigen::MatrixXd>(N).householderQ() * Eigen::MatrixXd::Identity(N.rows(), N.cols());
+  return (H * U).norm() / H.norm();
+}
+
+// Numerical zero and the smallest eigenvalue an observed direction has here (relative to the largest,
+// Jacobi-scaled). Observed: gauge ~1e-16..1e-14, weakest observed direction (accelerometer bias against
+// attitude over a 2.5 s window) ~1e-8.
+constexpr double kZero = 1e-12, kObserved = 1e-10;
+
+TEST(MarginalizationGauge, WholeWindowPriorHasExactlyTheFourGaugeDirectionsFree) {
+  Window w = MakeWindow(6, 0.5, 3);
+  ASSERT_GT(w.features.size(), 50u);
+  MarginalizationInfo info;
+  AddWindow(w, Scope::kWholeWindow, &info);
+  std::string why;
+  ASSERT_TRUE(info.Marginalize(&why)) << why;
+  ASSERT_EQ(info.tangent_dim(), 5 * 15);  // states 1..5: pose (6) + speed-bias (9)
+  const Eigen::MatrixXd H = info.Hessian();
+  const Spectrum s = ScaledSpectrum(H);
+  const double top = s.eigenvalues(s.eigenvalues.size() - 1);
+  std::printf("scaled eigenvalues / largest: %.3g %.3g %.3g %.3g | %.3g %.3g\n", s.eigenvalues(0) / top,
+              s.eigenvalues(1) / top, s.eigenvalues(2) / top, s.eigenvalues(3) / top, s.eigenvalues(4) / top,
+              s.eigenvalues(5) / top);
+  // Four (numerically) zero eigenvalues, then a clear gap: the fifth direction is observed.
+  EXPECT_LT(s.eigenvalues(3) / top, kZero);
+  EXPECT_GT(s.eigenvalues(4) / top, kObserved);
+  // And the free directions are translation and yaw.
+  const Eigen::MatrixXd N = GaugeBasis(info, Eigen::Vector3d::Zero());
+  EXPECT_LT(GaugeLeak(H, N), 1e-9);
+}
+
+TEST(MarginalizationGauge, SlidingWindowPriorLeavesPositionAndYawFree) {
+  // What the estimator does when the oldest keyframe leaves: only the factors touching it.
+  for (unsigned seed : {3u, 11u}) {
+    Window w = MakeWindow(6, 0.5, seed);
+    MarginalizationInfo info;
+    AddWindow(w, Scope::kOldestOnly, &info);
+    std::string why;
+    ASSERT_TRUE(info.Marginalize(&why)) << why;
+    ASSERT_GE(info.kept_sizes().size(), 3u);  // pose 1, speed-bias 1 and later poses sharing features
+    const Eigen::MatrixXd H = info.Hessian();
+    const Spectrum s = ScaledSpectrum(H);
+    const double top = s.eigenvalues(s.eigenvalues.size() - 1);
+    const Eigen::MatrixXd N = GaugeBasis(info, Eigen::Vector3d(3.0, -2.0, 1.0));  // any yaw axis
+    EXPECT_LT(GaugeLeak(H, N), 1e-9) << "seed " << seed;
+    int rank = 0;
+    for (int i = 0; i < s.eigenvalues.size(); ++i) rank += s.eigenvalues(i) > kZero * top;
+    EXPECT_GE(rank, 15) << "the prior carries information (pose 1 and speed-bias 1 at least)";
+    EXPECT_LE(rank, info.tangent_dim() - 4);
+  }
+}
+
+// Negative control: an absolute position on state 2 fixes translation; only the yaw about that
+// position stays free, and the gauge measurement must see the three translations constrained.
+struct AbsolutePosition {
+  Eigen::Vector3d p;
+  template <typename T>
+  bool operator()(const T* pose, T* r) const {
+    for (int k = 0; k < 3; ++k) r[k] = T(10.0) * (pose[k] - T(p[k]));
+    return true;
+  }
+};
+
+TEST(MarginalizationGauge, AnAbsolutePositionLeavesOnlyYawAboutIt) {
+  Window w = MakeWindow(6, 0.5, 3);
+  MarginalizationInfo info;
+  AddWindow(w, Scope::kWholeWindow, &info);
+  const Eigen::Vector3d fix(w.pose[2][0], w.pose[2][1], w.pose[2][2]);
+  info.AddResidualBlock(new ceres::AutoDiffCostFunction<AbsolutePosition, 3, 7>(new AbsolutePosition{fix}), nullptr,
+                        {w.pose[2].data()}, {});
+  std::string why;
+  ASSERT_TRUE(info.Marginalize(&why)) << why;
+  const Eigen::MatrixXd H = info.Hessian();
+  const Spectrum s = ScaledSpectrum(H);
+  const double top = s.eigenvalues(s.eigenvalues.size() - 1);
+  EXPECT_LT(s.eigenvalues(0) / top, kZero);
+  EXPECT_GT(s.eigenvalues(1) / top, kObserved);
+  const Eigen::MatrixXd N = GaugeBasis(info, fix);
+  EXPECT_LT(GaugeLeak(H, N.rightCols(1)), 1e-9);  // yaw about the fixed point: free
+  // Along a translation u, the prior's information is exactly the fix's: 100 |u at pose 2|^2 (the rest of
+  // the window is invariant along u, and the eliminated state 0 just follows it).
+  int off = 0;
+  for (size_t b = 0; b < info.kept_addresses().size() && info.kept_addresses()[b] != w.pose[2].data(); ++b)
+    off += info.kept_tangent_sizes()[b];
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::VectorXd u = N.col(k).normalized();
+    const double expected = 100.0 * u.segment<3>(off).squaredNorm();
+    EXPECT_NEAR(u.dot(H * u), expected, 1e-3 * expected) << "translation " << k;
+  }
+  const Eigen::VectorXd yaw = N.col(3).normalized();
+  EXPECT_LT(std::abs(yaw.dot(H * yaw)), 1e-6);
+}
+
+}  // namespace
+}  // namespace skygvins::vio
