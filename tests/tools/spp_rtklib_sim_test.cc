@@ -7,10 +7,19 @@
 //  - Every scenario: the same epochs are solved (RTKLIB's chi-square/GDOP verdicts match ours).
 //  - GPS + Galileo: |difference| <= 2 mm at every epoch. Both signals are on L1 = E1, where the two
 //    programs use the same models and weights; rnx2rtkp prints 0.1 mm, observed <= 0.1 mm.
-//  - All four systems (GLONASS, BeiDou added): differences of 1-40 cm in the NLOS-heavy canyons (see the
-//    report of sim_spp_rtklib_test; not asserted here until their source is pinned down).
+//  - All four systems: rnx2rtkp scales the broadcast ionospheric delay from L1 to GLONASS G1 / BeiDou B1I
+//    by (f_L1/f)^2 and its variance (0.5 I_L1)^2 by the same (f_L1/f)^2 (the standard deviation only by
+//    f_L1/f); ours is (0.5 * scaled delay)^2, i.e. scaled by (f_L1/f)^4. Seen in rnx2rtkp's trace (-x 4, `sig=` per satellite) on these files:
+//    e.g. street02 02:00:53.4, C08: RTKLIB 2.983 m, ours 2.992 m, iono 3.365 m on B1I. Weights of R and C
+//    satellites thus differ by up to ~4 %, and with metre-level NLOS residuals in the canyons the
+//    solutions by up to ~0.4 m. The test reproduces RTKLIB's solution from ours: one weighted
+//    least-squares step from our solution with RTKLIB's variances, built from our per-satellite
+//    residuals, line-of-sight vectors, variances and delays. That prediction must match rnx2rtkp to 2 mm
+//    at every epoch (the step is linear over a < 0.5 m move: its own error is far below 1 mm), so this
+//    convention is the whole difference. The raw difference is printed and bounded by 1 m (sanity only).
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,9 +30,11 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "estimator/gnss/gnss_time.h"
+#include "estimator/gnss/observation.h"
+#include "estimator/gnss/rinex_nav.h"
+#include "estimator/gnss/rinex_obs.h"
+#include "estimator/gnss/spp.h"
 
 namespace skygvins::gnss {
 namespace {
@@ -135,6 +146,89 @@ TEST_P(SppVsRtklib, GpsGalileoAgreeToTheMillimetre) {
     EXPECT_LE(d, 0.002) << GetParam() << " epoch " << k;
   }
   std::printf("%s G+E: %zu epochs, worst 3D difference to rnx2rtkp %.4f m\n", GetParam(), ours.size(), worst);
+}
+
+// The position RTKLIB's variance convention gives, from our solution `s` (see the file comment).
+Eigen::Vector3d RtklibPrediction(const SppSolution& s) {
+  std::vector<const SatSolution*> used;
+  for (const SatSolution& ss : s.sats)
+    if (ss.reason == SatReason::kUsed) used.push_back(&ss);
+  std::array<int, 4> col{-1, -1, -1, -1};
+  int ncol = 3;
+  for (const SatSolution* ss : used) {
+    const int sys = static_cast<int>(ss->sat.system);
+    if (col[sys] < 0) col[sys] = ncol++;
+  }
+  const int n = static_cast<int>(used.size());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, ncol);
+  Eigen::VectorXd r(n), w(n);
+  for (int i = 0; i < n; ++i) {
+    const SatSolution& ss = *used[i];
+    const Eigen::Vector3d u = (ss.state.p_ecef - s.p_ecef).normalized();
+    H.block<1, 3>(i, 0) = -u.transpose();
+    H(i, col[static_cast<int>(ss.sat.system)]) = 1.0;
+    r(i) = ss.residual_m;
+    // Ours: (0.5 I_f)^2 with I_f = I_L1 (f_L1/f)^2. rnx2rtkp: (0.5 I_L1)^2 (f_L1/f)^2 = (0.5 I_f)^2 (f/f_L1)^2.
+    const double f = CarrierFrequencyHz(ss.sat.system, ss.band, ss.state.glo_freq_channel);
+    const double ratio2 = (f / 1575.42e6) * (f / 1575.42e6);
+    const double var = ss.sigma_m * ss.sigma_m - 0.25 * ss.iono_m * ss.iono_m * (1.0 - ratio2);
+    w(i) = 1.0 / var;
+  }
+  const Eigen::MatrixXd A = H.transpose() * w.asDiagonal() * H;
+  const Eigen::VectorXd dx = A.ldlt().solve(H.transpose() * (w.asDiagonal() * r));
+  return s.p_ecef + dx.head<3>();
+}
+
+TEST_P(SppVsRtklib, AllSystemsAgreeOnceRtklibIonoVarianceIsApplied) {
+  const auto rtk = RunRnx2rtkp(paths_, 1 + 4 + 8 + 32, "GREC");
+  const auto ours = RunSkygvinsSpp(paths_, "GREC", "GREC");
+  ASSERT_GT(rtk.size(), 100u);
+  ExpectSameEpochs(ours, rtk, GetParam());
+
+  // The same solutions from the library (seeded like the command: previous valid solution), for the
+  // per-satellite terms the CSV does not carry.
+  EphemerisStore store;
+  {
+    std::ifstream f(paths_.nav);
+    ReadError err;
+    ASSERT_TRUE(ReadRinexNav(f, paths_.nav, &store, &err)) << err.ToString();
+  }
+  std::ifstream obs(paths_.obs);
+  RinexObsReader reader(obs, paths_.obs);
+  ReadError err;
+  ASSERT_TRUE(reader.ReadHeader(&err)) << err.ToString();
+  SppOptions o;
+  o.tropo_mapping = TropoMapping::kCosZenith;
+  o.weight = WeightModel::kRtklib;
+  o.fde = false;
+  ObsEpoch e;
+  Eigen::Vector3d prev;
+  bool have_prev = false;
+  double worst_raw = 0, worst_pred = 0;
+  int compared = 0;
+  while (reader.Next(&e, &err)) {
+    const SppSolution s = SolveSpp(e, store, o, have_prev ? &prev : nullptr);
+    if (!s.valid()) continue;
+    prev = s.p_ecef;
+    have_prev = true;
+    const int64_t k = Key(e.time.gpst_ns());
+    auto it_o = ours.find(k);
+    auto it_r = rtk.find(k);
+    if (it_o == ours.end() || it_r == rtk.end()) continue;  // reported by ExpectSameEpochs
+    EXPECT_LE((it_o->second - s.p_ecef).norm(), 0.001) << "command and library differ at epoch " << k;
+    const double raw = (it_o->second - it_r->second).norm();
+    const double pred = (RtklibPrediction(s) - it_r->second).norm();
+    worst_raw = std::max(worst_raw, raw);
+    worst_pred = std::max(worst_pred, pred);
+    EXPECT_LE(pred, 0.002) << GetParam() << " epoch " << k << " (raw difference " << raw << " m)";
+    EXPECT_LE(raw, 1.0) << GetParam() << " epoch " << k;
+    ++compared;
+  }
+  ASSERT_TRUE(err.message.empty()) << err.ToString();
+  EXPECT_EQ(compared, static_cast<int>(ours.size()));
+  std::printf("%s GREC: %d epochs, worst 3D difference to rnx2rtkp %.4f m raw, %.4f m with RTKLIB's iono "
+              "variance\n",
+              GetParam(), compared, worst_raw, worst_pred);
 }
 
 INSTANTIATE_TEST_SUITE_P(SimulatedRinex, SppVsRtklib, ::testing::ValuesIn(kScenarios),
