@@ -96,7 +96,9 @@ def main():
             if mode != "vio":
                 cmd += ["--sats", sats]
             rc, out, wall = run(cmd, os.path.join(a.work, f"{sc}_{mode}_run.log"))
-            m = re.search(r"([0-9.]+)x real time", out)
+            # Speed on one core: process CPU time (the machine is shared, wall time is not the
+            # estimator's); the wall-clock figure is in the run log.
+            m = re.search(r"([0-9.]+)x real time on one core", out) or re.search(r"([0-9.]+)x real time", out)
             speed[(sc, mode)] = float(m.group(1)) if m else None
             if rc != 0:
                 print(f"{sc} {mode}: run failed (see {a.work}/{sc}_{mode}_run.log): {out.strip()[-300:]}",
@@ -128,7 +130,7 @@ def main():
                 st = nlos.get((s, mode))
                 cells.append("      -      " if st is None else f"{st[0]:.2f}/{st[1]:.2f} ({st[2]},{st[3]})")
             print(f"{LABEL.get(mode, mode):26s}" + "  ".join(f"{c:>20s}" for c in cells))
-    print("\nspeed (x real time): " + ", ".join(
+    print("\nspeed (x real time on one core, CPU time): " + ", ".join(
         f"{s}/{m} {speed[(s, m)]:.1f}" for (s, m) in speed if speed[(s, m)] is not None))
     if a.no_check:
         return 0

@@ -3,6 +3,7 @@
 // (unaligned); vio writes the local world frame.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -68,6 +69,14 @@ double Percentile(std::vector<double> v, double p) {
   return v[i];
 }
 
+// Process CPU time in seconds (the estimator is single-threaded: this is time on one core,
+// independent of how loaded the machine is).
+double CpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
 struct Event {
   TimeNs t;
   int kind;  // 0 imu, 1 frame, 2 gnss, 3 sky
@@ -123,6 +132,7 @@ int Run(int argc, char** argv) {
     return 2;
   }
   const auto wall0 = std::chrono::steady_clock::now();
+  const double cpu0 = CpuSeconds();
   dataset::Dataset ds;
   dataset::LoadOptions lo;
   lo.truth = false;  // an estimator must not read truth files
@@ -283,11 +293,17 @@ int Run(int argc, char** argv) {
     if (!st.ok()) {
       if (rejected++ == 0) first_rejection = std::string(fusion::InputReasonName(st.reason)) + ": " + st.message;
     }
-    if (ev.kind == 1 || ev.kind == 2) {
+    {
+      // Inputs are processed once they leave the reorder window, i.e. during later calls: every
+      // call's time is charged to the newest frame (or GNSS epoch without a camera) since.
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      if (ev.kind == 1 || frames.empty()) {
-        frame_ms.push_back(ms);
-        timing.push_back({ev.t, ms});
+      if (ev.kind == 1 || (frames.empty() && ev.kind == 2)) {
+        frame_ms.push_back(0.0);
+        timing.push_back({ev.t, 0.0});
+      }
+      if (!frame_ms.empty()) {
+        frame_ms.back() += ms;
+        timing.back().second += ms;
       }
     }
     collect();
@@ -318,6 +334,7 @@ int Run(int argc, char** argv) {
     for (const auto& [tt, ms] : timing) t << tt << ',' << ms << '\n';
   }
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double cpu_s = CpuSeconds() - cpu0;
   const double data_s = ds.imu.empty() ? 0.0 : skygvins::NsToSec(ds.imu.back().t_ns - ds.imu.front().t_ns);
   const fusion::EstimatorSnapshot snap = est->Snapshot();
   if (!quiet) {
@@ -327,9 +344,11 @@ int Run(int argc, char** argv) {
                 snap.last_reset_reason.c_str());
     if (rejected) std::printf("rejected inputs %lld, first: %s\n", static_cast<long long>(rejected), first_rejection.c_str());
   }
-  std::printf("per-frame solve time: median %.3f ms, p99 %.3f ms over %zu frames\n", Percentile(frame_ms, 0.5),
-              Percentile(frame_ms, 0.99), frame_ms.size());
+  std::printf("per-frame processing time (wall): median %.3f ms, p99 %.3f ms over %zu frames\n",
+              Percentile(frame_ms, 0.5), Percentile(frame_ms, 0.99), frame_ms.size());
   std::printf("wall %.2f s for %.1f s of data: %.1fx real time\n", wall_s, data_s, wall_s > 0 ? data_s / wall_s : 0.0);
+  std::printf("cpu %.2f s (one core, includes loading the dataset): %.1fx real time on one core\n", cpu_s,
+              cpu_s > 0 ? data_s / cpu_s : 0.0);
   return traj.empty() ? 1 : 0;
 }
 

@@ -1,0 +1,137 @@
+#include "estimator/fusion/gnss_window_provider.h"
+
+#include <array>
+#include <random>
+
+#include <ceres/ceres.h>
+#include <gtest/gtest.h>
+
+#include "estimator/common/geodesy.h"
+#include "tests/estimator/fusion/synthetic_gnss.h"
+
+namespace skygvins::fusion {
+namespace {
+
+using testing::MakeConstellation;
+using testing::MakeEpoch;
+using testing::TestEpoch;
+using testing::TestReceiverEcef;
+using testing::TruthReceiver;
+
+// Two window states bracketing the epoch, both at the local origin (receiver at rest there).
+struct Window {
+  std::array<double, 7> pose0{0, 0, 0, 0, 0, 0, 1}, pose1{0, 0, 0, 0, 0, 0, 1};
+  std::array<double, 9> sb0{}, sb1{};
+  vio::WindowParameters Params(TimeNs t) {
+    vio::WindowParameters w;
+    w.num_states = 2;
+    w.t_ns = {t - 50'000'000, t + 50'000'000};
+    w.pose = {pose0.data(), pose1.data()};
+    w.speed_bias = {sb0.data(), sb1.data()};
+    return w;
+  }
+};
+
+TEST(GnssWindowProvider, NlosSatelliteNeverContributesAResidual) {
+  EstimatorOptions opt;
+  opt.mode = EstimatorMode::kSkyGvins;
+  opt.gnss.min_lock_epochs = 1;
+  opt.gnss.fault_exclusion = false;  // only the sky verdict may keep the corrupted satellite out
+  GnssFrontEnd fe(opt);
+  gnss::EphemerisStore store;
+  for (const auto& e : MakeConstellation(TestEpoch())) {
+    store.Add(e);
+    ASSERT_TRUE(fe.AddEphemeris(e).ok());
+  }
+  TruthReceiver rx;
+  rx.p_ecef = TestReceiverEcef();
+  const gnss::GnssTime t_rx = TestEpoch() + 60.0;
+  // Which satellite is "behind a building": the first one west of the receiver. It gets a
+  // 1 km excess path, so any residual it contributed would be obvious.
+  gnss::ObsEpoch probe = MakeEpoch(store, t_rx, rx, 10.0);
+  std::vector<std::pair<SatId, double>> bias;
+  auto west = [&](const Eigen::Vector3d& sat, const Eigen::Vector3d& rcv) {
+    return AzElToEnuUnit(SatelliteAzEl(sat, rcv)).x() < 0.0;
+  };
+  SkyQuery q;
+  q.classify = [&](const Eigen::Vector3d& sat, const Eigen::Vector3d& rcv, Eigen::Vector2d*, bool* has_px,
+                   std::string* why) {
+    *has_px = false;
+    *why = "test: west is NLOS";
+    return west(sat, rcv) ? SkyVerdict::kNlos : SkyVerdict::kLos;
+  };
+  const GnssEpochResult r0 = fe.Process(probe, t_rx.ToTimeNs(), rx.p_ecef, q);
+  for (const SatelliteRecord& s : r0.sats)
+    if (s.verdict == SkyVerdict::kNlos) bias.push_back({s.id, 1000.0});
+  ASSERT_FALSE(bias.empty());
+  const gnss::ObsEpoch ep = MakeEpoch(store, t_rx + 0.1, rx, 10.0, 0.0, nullptr, bias);
+  const TimeNs t = (t_rx + 0.1).ToTimeNs();
+  const GnssEpochResult r = fe.Process(ep, t, rx.p_ecef, q);
+  ASSERT_TRUE(r.has_fix) << r.why_no_fix;
+  int los_meas = 0, doppler = 0;
+  for (const GnssMeasurement& m : r.meas) {
+    EXPECT_NE(r.sats[m.record_index].verdict, SkyVerdict::kNlos) << m.sat.ToString();
+    ++los_meas;
+    doppler += m.has_doppler ? 1 : 0;
+  }
+  ASSERT_GE(los_meas, 5);
+
+  GnssWindowOptions wo;
+  GnssWindowProvider provider(wo);
+  const Lla lla = EcefToLla(rx.p_ecef);
+  provider.Initialize(0.0, rx.p_ecef, RotEnuFromEcef(lla.lat_rad, lla.lon_rad).transpose());
+  provider.AddEpoch(r);
+  Window win;
+  const vio::WindowParameters w = win.Params(t);
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;  // as the VIO window
+  ceres::Problem problem(po);
+  provider.AddToProblem(w, &problem);
+  // One pseudorange per LOS measurement, one Doppler where present; nothing else (one epoch:
+  // no clock factors).
+  EXPECT_EQ(problem.NumResidualBlocks(), los_meas + doppler);
+  EXPECT_EQ(provider.factors_in_last_solve(), los_meas + doppler);
+  // Every residual is small: the 1 km NLOS excess path is nowhere in the problem.
+  std::vector<double> res;
+  double cost = 0.0;
+  ASSERT_TRUE(problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, &res, nullptr, nullptr));
+  for (double v : res) EXPECT_LT(std::abs(v), 20.0);  // whitened (sigma ~ 1 m, some metres of model error)
+  provider.OnSolved(w, true);
+  ASSERT_EQ(provider.residuals().size(), static_cast<size_t>(los_meas));
+  for (const GnssWindowProvider::Residual& x : provider.residuals()) {
+    for (const auto& [sat, b] : bias) EXPECT_NE(x.sat, sat) << "NLOS satellite has a residual";
+    EXPECT_LT(std::abs(x.pr_m), 5.0) << x.sat.ToString();
+  }
+}
+
+TEST(GnssWindowProvider, EpochOutsideTheWindowWaitsAndGaugeFollowsFactors) {
+  GnssWindowProvider provider(GnssWindowOptions{});
+  EXPECT_FALSE(provider.ObservesGauge());  // not initialized: VIO keeps its own gauge
+  const Eigen::Vector3d p = TestReceiverEcef();
+  const Lla lla = EcefToLla(p);
+  provider.Initialize(0.3, p, RotEnuFromEcef(lla.lat_rad, lla.lon_rad).transpose());
+  EXPECT_FALSE(provider.ObservesGauge());  // no GNSS yet: nothing observes global position
+  GnssEpochResult r;
+  r.has_fix = true;
+  r.t_ns = 5'000'000'000;
+  GnssMeasurement m;
+  m.sat_p_ecef = p + Eigen::Vector3d(2e7, 0, 0);
+  m.pseudorange_m = 2e7;
+  for (int k = 0; k < 6; ++k) r.meas.push_back(m);
+  provider.AddEpoch(r);
+  Window win;
+  vio::WindowParameters w = win.Params(r.t_ns - 200'000'000);  // window ends before the epoch
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  provider.AddToProblem(w, &problem);
+  EXPECT_EQ(provider.factors_in_last_solve(), 0);
+  EXPECT_EQ(provider.num_epochs(), 1);  // kept until a state brackets it
+  EXPECT_TRUE(provider.ObservesGauge());
+  provider.OnReset();
+  EXPECT_FALSE(provider.initialized());
+  EXPECT_EQ(provider.num_epochs(), 0);
+}
+
+}  // namespace
+}  // namespace skygvins::fusion
