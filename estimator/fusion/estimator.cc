@@ -463,6 +463,19 @@ struct Estimator::Impl {
     p.t_ns = t;
     const std::optional<LocalState> local = LocalAt(t);
     if (!local) {
+      // VIO still initializing: never block on it. In GNSS modes publish the per-epoch fix (as
+      // without a camera) so consumers keep a fresh global pose; the state stays INITIALIZING.
+      if (opt.mode != EstimatorMode::kVio && attitude.ready() && FillFromFix(t, attitude.q_w_b(), &p)) {
+        p.valid = true;
+        p.p_w = p.p_enu;
+        p.v_w = p.v_enu;
+        p.cov_p_w = p.cov_p_enu;
+        p.q_w_b = attitude.q_w_b();
+        p.cov_rot = Eigen::Vector3d(1e-3, 1e-3, kPi * kPi).asDiagonal();
+        snap.pose = p;
+        if (publish) new_poses.push_back(p);
+        return;
+      }
       if (publish) snap.pose = p;
       return;  // nothing trustworthy to publish yet
     }
