@@ -1,6 +1,9 @@
 #include "client_sdk/api_json.h"
 
+#include <climits>
 #include <cmath>
+#include <concepts>
+#include <cstdint>
 
 #include <nlohmann/json.hpp>
 
@@ -47,73 +50,120 @@ std::optional<Level> ParseLevel(const std::string& s) {
 
 Level Worst(Level a, Level b) { return static_cast<int>(a) >= static_cast<int>(b) ? a : b; }
 
-// ---- encoding ---------------------------------------------------------------------------------
+// ---- one field list per type ------------------------------------------------------------------
+// Each API type's JSON fields are listed once (FieldsOf below) and walked by two visitors: Encoder
+// (server side) and Decoder (strict client side), so a field cannot be added to one and not the
+// other. A visitor sees v(key, member) for every field and v.Object(key, fn) for a nested object.
 namespace {
+
+template <class V, class T> requires std::same_as<std::remove_const_t<T>, HealthComponent>
+void FieldsOf(V& v, T& x) { v("name", x.name); v("level", x.level); v("message", x.message); v("values", x.values); }
+
+template <class V, class T> requires std::same_as<std::remove_const_t<T>, RobotHealth>
+void FieldsOf(V& v, T& x) {
+  v("robot_id", x.robot_id); v("level", x.level); v("state", x.state); v("waiting_for", x.waiting_for);
+  v("components", x.components);
+}
+
+template <class V, class T> requires std::same_as<std::remove_const_t<T>, ServiceHealth>
+void FieldsOf(V& v, T& x) { v("level", x.level); v("uptime_s", x.uptime_s); v("components", x.components); v("robots", x.robots); }
+
+template <class V, class T> requires std::same_as<std::remove_const_t<T>, Pose>
+void FieldsOf(V& v, T& x) {
+  v("robot_id", x.robot_id); v("t_ns", x.t_ns); v("age_s", x.age_s); v("state", x.state); v("valid", x.valid);
+  v("global", x.global); v("frame", x.frame);
+  v.Object("lla", [&](auto& w) { w("lat_deg", x.lat_deg); w("lon_deg", x.lon_deg); w("height_m", x.height_m); });
+  v("p_ecef_m", x.p_ecef_m); v("p_enu_m", x.p_enu_m); v("anchor_lla", x.anchor_lla); v("q_enu_body", x.q_enu_body);
+  v("v_enu_mps", x.v_enu_mps); v("covariance", x.covariance);
+}
+
+template <class V, class T> requires std::same_as<std::remove_const_t<T>, Satellite>
+void FieldsOf(V& v, T& x) {
+  v("sat", x.sat); v("system", x.system); v("prn", x.prn); v("az_deg", x.az_deg); v("el_deg", x.el_deg);
+  v("in_image", x.in_image); v("u_px", x.u_px); v("v_px", x.v_px); v("verdict", x.verdict); v("reason", x.reason);
+  v("detail", x.detail); v("used", x.used); v("cn0_dbhz", x.cn0_dbhz); v("residual_m", x.residual_m);
+}
+
+template <class V, class T> requires std::same_as<std::remove_const_t<T>, SatelliteList>
+void FieldsOf(V& v, T& x) {
+  v("robot_id", x.robot_id); v("t_ns", x.t_ns); v("mask_valid", x.mask_valid); v("mask_reason", x.mask_reason);
+  v("satellites", x.satellites);
+}
+
+template <class V, class T> requires std::same_as<std::remove_const_t<T>, RobotSummary>
+void FieldsOf(V& v, T& x) {
+  v("robot_id", x.robot_id); v("state", x.state); v("level", x.level); v("t_ns", x.t_ns); v("last_seen_s", x.last_seen_s);
+}
+
+template <class V, class T> requires std::same_as<std::remove_const_t<T>, TruthPoint>
+void FieldsOf(V& v, T& x) { v("t_ns", x.t_ns); v("p_ecef_m", x.p_ecef_m); }
+
+template <class V, class T> requires std::same_as<std::remove_const_t<T>, GroundTruth>
+void FieldsOf(V& v, T& x) { v("robot_id", x.robot_id); v("points", x.points); }
+
+// ---- encoding ---------------------------------------------------------------------------------
 // JSON has no NaN/Inf: non-finite numbers are encoded as null (the schema marks them nullable).
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-template <size_t N>
-json Arr(const std::array<double, N>& a) {
-  json j = json::array();
-  for (double v : a) j.push_back(Num(v));
-  return j;
+
+struct Encoder {
+  json& j;
+  void operator()(const char* k, const std::string& v) { j[k] = v; }
+  void operator()(const char* k, double v) { j[k] = Num(v); }
+  void operator()(const char* k, bool v) { j[k] = v; }
+  void operator()(const char* k, int v) { j[k] = v; }
+  void operator()(const char* k, int64_t v) { j[k] = v; }
+  void operator()(const char* k, Level v) { j[k] = LevelName(v); }
+  void operator()(const char* k, const std::optional<double>& v) { j[k] = v ? Num(*v) : json(nullptr); }
+  template <size_t N>
+  void operator()(const char* k, const std::array<double, N>& a) {
+    json arr = json::array();
+    for (double x : a) arr.push_back(Num(x));
+    j[k] = std::move(arr);
+  }
+  void operator()(const char* k, const std::map<std::string, double>& m) {
+    json o = json::object();
+    for (const auto& [key, x] : m) o[key] = Num(x);
+    j[k] = std::move(o);
+  }
+  template <class T>
+  void operator()(const char* k, const std::vector<T>& list) {
+    json arr = json::array();
+    for (const T& x : list) arr.push_back(json(x));
+    j[k] = std::move(arr);
+  }
+  template <class F>
+  void Object(const char* k, F&& f) {
+    json o = json::object();
+    Encoder e{o};
+    f(e);
+    j[k] = std::move(o);
+  }
+};
+
+template <class T>
+void Encode(json& j, const T& x) {
+  j = json::object();
+  Encoder e{j};
+  FieldsOf(e, x);
 }
+
 }  // namespace
 
-void to_json(json& j, const HealthComponent& v) {
-  json vals = json::object();
-  for (const auto& [k, x] : v.values) vals[k] = Num(x);
-  j = json{{"name", v.name}, {"level", LevelName(v.level)}, {"message", v.message}, {"values", vals}};
-}
-
-void to_json(json& j, const RobotHealth& v) {
-  j = json{{"robot_id", v.robot_id}, {"level", LevelName(v.level)}, {"state", v.state},
-           {"waiting_for", v.waiting_for}, {"components", v.components}};
-}
-
-void to_json(json& j, const ServiceHealth& v) {
-  j = json{{"level", LevelName(v.level)}, {"uptime_s", Num(v.uptime_s)}, {"components", v.components},
-           {"robots", v.robots}};
-}
-
-void to_json(json& j, const Pose& v) {
-  j = json{{"robot_id", v.robot_id},
-           {"t_ns", v.t_ns},
-           {"age_s", Num(v.age_s)},
-           {"state", v.state},
-           {"valid", v.valid},
-           {"global", v.global},
-           {"frame", v.frame},
-           {"lla", {{"lat_deg", Num(v.lat_deg)}, {"lon_deg", Num(v.lon_deg)}, {"height_m", Num(v.height_m)}}},
-           {"p_ecef_m", Arr(v.p_ecef_m)},
-           {"p_enu_m", Arr(v.p_enu_m)},
-           {"anchor_lla", Arr(v.anchor_lla)},
-           {"q_enu_body", Arr(v.q_enu_body)},
-           {"v_enu_mps", Arr(v.v_enu_mps)},
-           {"covariance", Arr(v.covariance)}};
-}
-
-void to_json(json& j, const Satellite& v) {
-  j = json{{"sat", v.sat},         {"system", v.system},     {"prn", v.prn},
-           {"az_deg", Num(v.az_deg)}, {"el_deg", Num(v.el_deg)}, {"in_image", v.in_image},
-           {"u_px", Num(v.u_px)},  {"v_px", Num(v.v_px)},    {"verdict", v.verdict},
-           {"reason", v.reason},   {"detail", v.detail},     {"used", v.used},         {"cn0_dbhz", Num(v.cn0_dbhz)},
-           {"residual_m", v.residual_m ? Num(*v.residual_m) : json(nullptr)}};
-}
-
-void to_json(json& j, const SatelliteList& v) {
-  j = json{{"robot_id", v.robot_id}, {"t_ns", v.t_ns}, {"mask_valid", v.mask_valid},
-           {"mask_reason", v.mask_reason}, {"satellites", v.satellites}};
-}
-
-void to_json(json& j, const RobotSummary& v) {
-  j = json{{"robot_id", v.robot_id}, {"state", v.state}, {"level", LevelName(v.level)}, {"t_ns", v.t_ns},
-           {"last_seen_s", Num(v.last_seen_s)}};
-}
-
-void to_json(json& j, const TruthPoint& v) { j = json{{"t_ns", v.t_ns}, {"p_ecef_m", Arr(v.p_ecef_m)}}; }
+void to_json(json& j, const HealthComponent& v) { Encode(j, v); }
+void to_json(json& j, const RobotHealth& v) { Encode(j, v); }
+void to_json(json& j, const ServiceHealth& v) { Encode(j, v); }
+void to_json(json& j, const Pose& v) { Encode(j, v); }
+void to_json(json& j, const Satellite& v) { Encode(j, v); }
+void to_json(json& j, const SatelliteList& v) { Encode(j, v); }
+void to_json(json& j, const RobotSummary& v) { Encode(j, v); }
+void to_json(json& j, const TruthPoint& v) { Encode(j, v); }
 
 std::string ToJson(const Pose& v) { return json(v).dump(); }
-std::string ToJson(const GroundTruth& v) { return json{{"robot_id", v.robot_id}, {"points", v.points}}.dump(); }
+std::string ToJson(const GroundTruth& v) {
+  json j;
+  Encode(j, v);
+  return j.dump();
+}
 std::string ToJson(const SatelliteList& v) { return json(v).dump(); }
 std::string ToJson(const RobotHealth& v) { return json(v).dump(); }
 std::string ToJson(const ServiceHealth& v) { return json(v).dump(); }
@@ -130,17 +180,13 @@ struct Bad {
   std::string message;
 };
 
-const json& Field(const json& o, const char* key, const std::string& path) {
-  if (!o.is_object()) throw Bad{path + ": expected an object"};
-  auto it = o.find(key);
-  if (it == o.end()) throw Bad{path + "." + key + ": missing"};
-  return *it;
-}
+std::string Join(const std::string& path, const char* key) { return path.empty() ? key : path + "." + key; }
 
-std::string Str(const json& o, const char* key, const std::string& path) {
-  const json& v = Field(o, key, path);
-  if (!v.is_string()) throw Bad{path + "." + key + ": expected a string"};
-  return v.get<std::string>();
+const json& Field(const json& o, const char* key, const std::string& path) {
+  if (!o.is_object()) throw Bad{(path.empty() ? "response" : path) + ": expected an object"};
+  auto it = o.find(key);
+  if (it == o.end()) throw Bad{Join(path, key) + ": missing"};
+  return *it;
 }
 
 double NumOrNan(const json& v, const std::string& where) {
@@ -149,112 +195,85 @@ double NumOrNan(const json& v, const std::string& where) {
   return v.get<double>();
 }
 
-double Dbl(const json& o, const char* key, const std::string& path) {
-  return NumOrNan(Field(o, key, path), path + "." + key);
-}
+// Reads the fields FieldsOf lists from object `o` (at `path`, for error messages).
+struct Decoder {
+  const json& o;
+  std::string path;
 
-int64_t Int(const json& o, const char* key, const std::string& path) {
-  const json& v = Field(o, key, path);
-  if (!v.is_number_integer()) throw Bad{path + "." + key + ": expected an integer"};
-  return v.get<int64_t>();
-}
+  const json& F(const char* k) const { return Field(o, k, path); }
+  [[noreturn]] void Fail(const char* k, const char* what) const { throw Bad{Join(path, k) + ": expected " + what}; }
 
-bool Bool(const json& o, const char* key, const std::string& path) {
-  const json& v = Field(o, key, path);
-  if (!v.is_boolean()) throw Bad{path + "." + key + ": expected a boolean"};
-  return v.get<bool>();
-}
+  void operator()(const char* k, std::string& v) const {
+    const json& j = F(k);
+    if (!j.is_string()) Fail(k, "a string");
+    v = j.get<std::string>();
+  }
+  void operator()(const char* k, double& v) const { v = NumOrNan(F(k), Join(path, k)); }
+  void operator()(const char* k, bool& v) const {
+    const json& j = F(k);
+    if (!j.is_boolean()) Fail(k, "a boolean");
+    v = j.get<bool>();
+  }
+  void operator()(const char* k, int64_t& v) const {
+    const json& j = F(k);
+    if (!j.is_number_integer()) Fail(k, "an integer");
+    v = j.get<int64_t>();
+  }
+  void operator()(const char* k, int& v) const {
+    int64_t x = 0;
+    (*this)(k, x);
+    if (x < INT32_MIN || x > INT32_MAX) Fail(k, "a 32-bit integer");
+    v = static_cast<int>(x);
+  }
+  void operator()(const char* k, Level& v) const {
+    std::string s;
+    (*this)(k, s);
+    auto l = ParseLevel(s);
+    if (!l) Fail(k, "OK, WARN, ERROR or STALE");
+    v = *l;
+  }
+  void operator()(const char* k, std::optional<double>& v) const {
+    const json& j = F(k);
+    v.reset();
+    if (!j.is_null()) v = NumOrNan(j, Join(path, k));
+  }
+  template <size_t N>
+  void operator()(const char* k, std::array<double, N>& a) const {
+    const json& j = F(k);
+    const std::string where = Join(path, k);
+    if (!j.is_array() || j.size() != N) throw Bad{where + ": expected an array of " + std::to_string(N) + " numbers"};
+    for (size_t i = 0; i < N; ++i) a[i] = NumOrNan(j[i], where + "[" + std::to_string(i) + "]");
+  }
+  void operator()(const char* k, std::map<std::string, double>& m) const {
+    const json& j = F(k);
+    if (!j.is_object()) Fail(k, "an object");
+    for (auto it = j.begin(); it != j.end(); ++it) m[it.key()] = NumOrNan(it.value(), Join(path, k) + "." + it.key());
+  }
+  template <class T>
+  void operator()(const char* k, std::vector<T>& list) const {
+    const json& j = F(k);
+    if (!j.is_array()) Fail(k, "an array");
+    list.clear();
+    for (size_t i = 0; i < j.size(); ++i) {
+      T x;
+      Decoder d{j[i], Join(path, k) + "[" + std::to_string(i) + "]"};
+      FieldsOf(d, x);
+      list.push_back(std::move(x));
+    }
+  }
+  template <class Fn>
+  void Object(const char* k, Fn&& f) const {
+    Decoder d{F(k), Join(path, k)};
+    f(d);
+  }
+};
 
-template <size_t N>
-std::array<double, N> Arr(const json& o, const char* key, const std::string& path) {
-  const json& v = Field(o, key, path);
-  const std::string where = path + "." + key;
-  if (!v.is_array() || v.size() != N) throw Bad{where + ": expected an array of " + std::to_string(N) + " numbers"};
-  std::array<double, N> a{};
-  for (size_t i = 0; i < N; ++i) a[i] = NumOrNan(v[i], where + "[" + std::to_string(i) + "]");
-  return a;
-}
-
-Level Lvl(const json& o, const char* key, const std::string& path) {
-  auto l = ParseLevel(Str(o, key, path));
-  if (!l) throw Bad{path + "." + key + ": expected OK, WARN, ERROR or STALE"};
-  return *l;
-}
-
-const json& ArrayField(const json& o, const char* key, const std::string& path) {
-  const json& v = Field(o, key, path);
-  if (!v.is_array()) throw Bad{path + "." + key + ": expected an array"};
-  return v;
-}
-
-HealthComponent DecodeComponent(const json& o, const std::string& p) {
-  HealthComponent c;
-  c.name = Str(o, "name", p);
-  c.level = Lvl(o, "level", p);
-  c.message = Str(o, "message", p);
-  const json& vals = Field(o, "values", p);
-  if (!vals.is_object()) throw Bad{p + ".values: expected an object"};
-  for (auto it = vals.begin(); it != vals.end(); ++it) c.values[it.key()] = NumOrNan(it.value(), p + ".values." + it.key());
-  return c;
-}
-
-std::vector<HealthComponent> DecodeComponents(const json& o, const std::string& p) {
-  std::vector<HealthComponent> out;
-  const json& a = ArrayField(o, "components", p);
-  for (size_t i = 0; i < a.size(); ++i) out.push_back(DecodeComponent(a[i], p + ".components[" + std::to_string(i) + "]"));
-  return out;
-}
-
-RobotHealth DecodeRobotHealth(const json& o, const std::string& p) {
-  RobotHealth h;
-  h.robot_id = Str(o, "robot_id", p);
-  h.level = Lvl(o, "level", p);
-  h.state = Str(o, "state", p);
-  h.waiting_for = Str(o, "waiting_for", p);
-  h.components = DecodeComponents(o, p);
-  return h;
-}
-
-Pose DecodePose(const json& o, const std::string& p) {
-  Pose v;
-  v.robot_id = Str(o, "robot_id", p);
-  v.t_ns = Int(o, "t_ns", p);
-  v.age_s = Dbl(o, "age_s", p);
-  v.state = Str(o, "state", p);
-  v.valid = Bool(o, "valid", p);
-  v.global = Bool(o, "global", p);
-  v.frame = Str(o, "frame", p);
-  const json& lla = Field(o, "lla", p);
-  v.lat_deg = Dbl(lla, "lat_deg", p + ".lla");
-  v.lon_deg = Dbl(lla, "lon_deg", p + ".lla");
-  v.height_m = Dbl(lla, "height_m", p + ".lla");
-  v.p_ecef_m = Arr<3>(o, "p_ecef_m", p);
-  v.p_enu_m = Arr<3>(o, "p_enu_m", p);
-  v.anchor_lla = Arr<3>(o, "anchor_lla", p);
-  v.q_enu_body = Arr<4>(o, "q_enu_body", p);
-  v.v_enu_mps = Arr<3>(o, "v_enu_mps", p);
-  v.covariance = Arr<36>(o, "covariance", p);
-  return v;
-}
-
-Satellite DecodeSatellite(const json& o, const std::string& p) {
-  Satellite s;
-  s.sat = Str(o, "sat", p);
-  s.system = Str(o, "system", p);
-  s.prn = static_cast<int>(Int(o, "prn", p));
-  s.az_deg = Dbl(o, "az_deg", p);
-  s.el_deg = Dbl(o, "el_deg", p);
-  s.in_image = Bool(o, "in_image", p);
-  s.u_px = Dbl(o, "u_px", p);
-  s.v_px = Dbl(o, "v_px", p);
-  s.verdict = Str(o, "verdict", p);
-  s.reason = Str(o, "reason", p);
-  s.detail = Str(o, "detail", p);
-  s.used = Bool(o, "used", p);
-  s.cn0_dbhz = Dbl(o, "cn0_dbhz", p);
-  const json& r = Field(o, "residual_m", p);
-  if (!r.is_null()) s.residual_m = NumOrNan(r, p + ".residual_m");
-  return s;
+template <class T>
+T DecodeAs(const json& j, const std::string& path) {
+  T x;
+  Decoder d{j, path};
+  FieldsOf(d, x);
+  return x;
 }
 
 template <class T, class F>
@@ -273,72 +292,29 @@ Result<T> Decode(std::string_view body, F&& f) {
 }  // namespace
 
 Result<Pose> ParsePose(std::string_view body) {
-  return Decode<Pose>(body, [](const json& j) { return DecodePose(j, "pose"); });
+  return Decode<Pose>(body, [](const json& j) { return DecodeAs<Pose>(j, "pose"); });
 }
-
-namespace {
-SatelliteList DecodeSatelliteList(const json& j) {
-  SatelliteList l;
-  l.robot_id = Str(j, "robot_id", "satellites");
-  l.t_ns = Int(j, "t_ns", "satellites");
-  l.mask_valid = Bool(j, "mask_valid", "satellites");
-  l.mask_reason = Str(j, "mask_reason", "satellites");
-  const json& a = ArrayField(j, "satellites", "satellites");
-  for (size_t i = 0; i < a.size(); ++i) l.satellites.push_back(DecodeSatellite(a[i], "satellites[" + std::to_string(i) + "]"));
-  return l;
-}
-}  // namespace
 
 Result<SatelliteList> ParseSatellites(std::string_view body) {
-  return Decode<SatelliteList>(body, [](const json& j) { return DecodeSatelliteList(j); });
+  return Decode<SatelliteList>(body, [](const json& j) { return DecodeAs<SatelliteList>(j, "satellites"); });
 }
 
 Result<GroundTruth> ParseGroundTruth(std::string_view body) {
-  return Decode<GroundTruth>(body, [](const json& j) {
-    GroundTruth g;
-    g.robot_id = Str(j, "robot_id", "groundtruth");
-    const json& a = ArrayField(j, "points", "groundtruth");
-    for (size_t i = 0; i < a.size(); ++i) {
-      const std::string p = "groundtruth.points[" + std::to_string(i) + "]";
-      TruthPoint t;
-      t.t_ns = Int(a[i], "t_ns", p);
-      t.p_ecef_m = Arr<3>(a[i], "p_ecef_m", p);
-      g.points.push_back(t);
-    }
-    return g;
-  });
+  return Decode<GroundTruth>(body, [](const json& j) { return DecodeAs<GroundTruth>(j, "groundtruth"); });
 }
 
 Result<RobotHealth> ParseRobotHealth(std::string_view body) {
-  return Decode<RobotHealth>(body, [](const json& j) { return DecodeRobotHealth(j, "health"); });
+  return Decode<RobotHealth>(body, [](const json& j) { return DecodeAs<RobotHealth>(j, "health"); });
 }
 
 Result<ServiceHealth> ParseServiceHealth(std::string_view body) {
-  return Decode<ServiceHealth>(body, [](const json& j) {
-    ServiceHealth h;
-    h.level = Lvl(j, "level", "health");
-    h.uptime_s = Dbl(j, "uptime_s", "health");
-    h.components = DecodeComponents(j, "health");
-    const json& a = ArrayField(j, "robots", "health");
-    for (size_t i = 0; i < a.size(); ++i) h.robots.push_back(DecodeRobotHealth(a[i], "health.robots[" + std::to_string(i) + "]"));
-    return h;
-  });
+  return Decode<ServiceHealth>(body, [](const json& j) { return DecodeAs<ServiceHealth>(j, "health"); });
 }
 
 Result<std::vector<RobotSummary>> ParseRobots(std::string_view body) {
   return Decode<std::vector<RobotSummary>>(body, [](const json& j) {
     std::vector<RobotSummary> out;
-    const json& a = ArrayField(j, "robots", "");
-    for (size_t i = 0; i < a.size(); ++i) {
-      const std::string p = "robots[" + std::to_string(i) + "]";
-      RobotSummary r;
-      r.robot_id = Str(a[i], "robot_id", p);
-      r.state = Str(a[i], "state", p);
-      r.level = Lvl(a[i], "level", p);
-      r.t_ns = Int(a[i], "t_ns", p);
-      r.last_seen_s = Dbl(a[i], "last_seen_s", p);
-      out.push_back(r);
-    }
+    Decoder{j, ""}("robots", out);
     return out;
   });
 }
@@ -361,11 +337,11 @@ Result<StreamEvent> ParseStreamEvent(const std::string& event, std::string_view 
     StreamEvent e;
     e.event = event;
     if (event == "pose") {
-      e.pose = DecodePose(j, "pose");
+      e.pose = DecodeAs<Pose>(j, "pose");
     } else if (event == "health") {
-      e.health = DecodeRobotHealth(j, "health");
+      e.health = DecodeAs<RobotHealth>(j, "health");
     } else if (event == "satellites") {
-      e.satellites = DecodeSatelliteList(j);
+      e.satellites = DecodeAs<SatelliteList>(j, "satellites");
     } else {
       throw Bad{"unknown event '" + event + "'"};
     }

@@ -36,10 +36,14 @@ ARG JOBS=2
 # (new file times) still hits.
 ARG SRC_DIR=/src
 ARG TARGETS="skygvins-server skygvins skygvins-cli"
+# The project's default build type, the flags CI builds and tests with (-O2 -g; `install -s` strips
+# the debug info below). Release (-O3) trips a GCC 12 false positive (-Werror=restrict in
+# std::string operator+, GCC bug 105651) in code the tests never built that way.
+ARG BUILD_TYPE=RelWithDebInfo
 WORKDIR ${SRC_DIR}
 COPY . .
 RUN export CCACHE_DIR=/ccache CCACHE_BASEDIR=${SRC_DIR} CCACHE_COMPILERCHECK=content \
- && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
+ && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE}" \
       -DSKYGVINS_BUILD_TESTS=OFF -DSKYGVINS_BUILD_BENCH=OFF \
  && cmake --build build -j "${JOBS}" --target ${TARGETS} \
  && mkdir -p /opt/skygvins/bin /opt/skygvins/lib /opt/skygvins/share/skygvins \

@@ -142,6 +142,10 @@ std::unique_ptr<Bus> Bus::Create(const BusOptions& o, std::string* error) {
   if (o.transport != TransportKind::kUdp) {
     auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
     shm->segment_size(32 * 1024 * 1024);  // holds several 1.3 MB sky images in flight
+    // Messages a listening port queues before a sender drops best-effort data (Fast DDS default
+    // 512). A 3.9 MB sky image is ~60 fragments of 64 KB; four robots' images and IMU bursts
+    // overflowed 512 on a loaded machine (IMU samples counted lost). Descriptors are small.
+    shm->port_queue_capacity(4096);
     pq.transport().user_transports.push_back(shm);
   }
   if (o.transport != TransportKind::kShm) {

@@ -43,6 +43,14 @@ Setter Dbl(double* v) {
     if (!std::isfinite(*v)) throw Bad{k + ": must be finite"};
   };
 }
+Setter Bool(bool* v) {
+  return [v](const YAML::Node& n, const std::string& k) {
+    const std::string s = Scalar(n, k);
+    if (s == "true") *v = true;
+    else if (s == "false") *v = false;
+    else throw Bad{k + ": expected true or false, got '" + s + "'"};
+  };
+}
 Setter Str(std::string* v) { return [v](const YAML::Node& n, const std::string& k) { *v = Scalar(n, k); }; }
 Setter StrList(std::vector<std::string>* v) {
   return [v](const YAML::Node& n, const std::string& k) {
@@ -189,6 +197,7 @@ std::string ParseConfig(const std::string& yaml_text, const std::string& source,
                            {"image_queue_capacity", Int(&c.ingest.image_queue_capacity)},
                            {"reorder_window_s", Dbl(&c.ingest.reorder_window_s)},
                            {"reorder_capacity", Int(&c.ingest.reorder_capacity)},
+                           {"watermark", Bool(&c.ingest.watermark)},
                            {"max_future_s", Dbl(&c.ingest.max_future_s)}});
                 }},
                {"estimator",

@@ -43,8 +43,10 @@ struct RobotsConfig {
 struct IngestConfig {
   int queue_capacity = 4096;            // samples per robot between DDS readers and the worker
   int image_queue_capacity = 16;        // images (forward + sky) among them
-  double reorder_window_s = 0.3;        // worker reorder buffer window (sensor time); covers the
-                                        // extra delivery time of fragmented 1280x1024 sky images
+  double reorder_window_s = 1.0;        // worker reorder buffer: longest hold (sensor time); covers
+                                        // the extra delivery time of fragmented 1280x1024 sky images
+  bool watermark = true;                // release earlier, once every active stream is past a sample
+                                        // (server/stream_watermark.h); false: always the full window
   int reorder_capacity = 2048;          // reorder buffer bound
   double max_future_s = 3600.0;         // stamp more than this ahead of the robot's newest: CLOCK_JUMP
 };

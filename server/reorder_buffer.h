@@ -1,6 +1,7 @@
 #pragma once
 // Bounded reorder buffer: items arrive in any order and leave in timestamp order once they are
-// older than the newest item by `window_ns` (or on Flush()). An item older than the last released
+// older than the newest item by `window_ns`, or earlier up to a watermark the owner knows is safe
+// (ReleaseUpTo; see stream_watermark.h), or on Flush(). An item older than the last released
 // one is refused (LATE). When full, the oldest pending item is released early (policy
 // "release-oldest": nothing is lost, ordering may be imperfect for that item) and counted.
 // Ties keep arrival order. Not thread-safe: owned by one worker.
@@ -38,6 +39,11 @@ class ReorderBuffer {
   // Releases every item older than newest - window.
   void Drain(const std::function<void(T&&)>& out) {
     while (!heap_.empty() && heap_.top().t_ns <= newest_ - window_ns_) Release(out);
+  }
+
+  // Releases every item stamped <= t_ns (a watermark: nothing older can still arrive).
+  void ReleaseUpTo(int64_t t_ns, const std::function<void(T&&)>& out) {
+    while (!heap_.empty() && heap_.top().t_ns <= t_ns) Release(out);
   }
 
   // Releases everything (idle input, end of stream).

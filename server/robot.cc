@@ -6,6 +6,7 @@
 
 #include "client_sdk/api_json.h"
 #include "server/reorder_buffer.h"
+#include "server/stream_watermark.h"
 
 namespace skygvins::server {
 
@@ -122,8 +123,13 @@ std::vector<double> Robot::Latencies() const {
 }
 
 void Robot::Run() {
-  ReorderBuffer<IngestSample> reorder(static_cast<int64_t>(config_.ingest.reorder_window_s * 1e9),
-                                      static_cast<size_t>(config_.ingest.reorder_capacity));
+  const int64_t window_ns = static_cast<int64_t>(config_.ingest.reorder_window_s * 1e9);
+  ReorderBuffer<IngestSample> reorder(window_ns, static_cast<size_t>(config_.ingest.reorder_capacity));
+  // Early release once every active stream is past a sample (see stream_watermark.h). For the
+  // first window of sensor time only the window applies, so every stream can show up first.
+  StreamWatermark<dds::kNumStreams> watermark(std::chrono::duration_cast<SteadyClock::duration>(
+      std::chrono::duration<double>(config_.robots.stale_after_s)));
+  int64_t first_stamp = 0;
   std::deque<IngestSample> batch;
   const auto feed = [this](IngestSample&& s) { Feed(std::move(s)); };
   const auto idle_flush = std::chrono::duration<double>(std::max(0.2, 2 * config_.ingest.reorder_window_s));
@@ -151,6 +157,8 @@ void Robot::Run() {
       const dds::Stream stream = s.stream;
       const int64_t stamp = s.stamp_ns;
       if (newest_stamp_ns_ > stamp) AtomicMax(counters_[i].lag_max_ns, newest_stamp_ns_ - stamp);
+      watermark.Observe(i, stamp, now);
+      if (first_stamp == 0) first_stamp = stamp;
       if (stream == dds::Stream::kFeatures || stream == dds::Stream::kGnssObs || stream == dds::Stream::kImage) {
         publish_ns_by_stamp_[stamp] = s.publish_ns;
         while (publish_ns_by_stamp_.size() > 512) publish_ns_by_stamp_.erase(publish_ns_by_stamp_.begin());
@@ -166,6 +174,11 @@ void Robot::Run() {
     if (!batch.empty()) {
       last_input = now;
       flushed = false;
+      if (config_.ingest.watermark && newest_stamp_ns_ - first_stamp >= window_ns) {
+        const int64_t forced_before = reorder.forced();
+        reorder.ReleaseUpTo(watermark.Watermark(now), feed);
+        reorder_forced_ += reorder.forced() - forced_before;
+      }
     }
     batch.clear();
     if (!flushed && now - last_input > idle_flush) {

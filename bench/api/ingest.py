@@ -28,6 +28,7 @@ def main():
     ap.add_argument("--duration", type=float, default=30)
     ap.add_argument("--transport", default="shm", choices=["shm", "udp"])
     ap.add_argument("--smoke", action="store_true", help="only check that the benchmark runs (ctest)")
+    ap.add_argument("--ingest", default="", help="server ingest settings, YAML flow mapping, e.g. '{watermark: false}'")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="skygvins_bench_ingest_") as work:
         dataset = a.dataset
@@ -37,7 +38,8 @@ def main():
                             "--duration", str(a.duration + 2), "--sky-rate", "5", "--camera-rate", "20", "--gnss-rate", "10",
                             "--out", dataset, "--quiet"], check=True, timeout=600)
         stack = Stack(a.build, work, a.transport,
-                      "robots: {max_robots: %d, stale_after_s: 2.0}\nestimator: {rig_file: %s/dataset.yaml}\n" % (a.robots, dataset))
+                      "robots: {max_robots: %d, stale_after_s: 2.0}\nestimator: {rig_file: %s/dataset.yaml}\n" % (a.robots, dataset)
+                      + ("ingest: %s\n" % a.ingest if a.ingest else ""))
         try:
             stack.start_server()
             names = ["robot%d" % i for i in range(1, a.robots + 1)]
@@ -58,18 +60,30 @@ def main():
     ok = True
     print("%d robots, %.0f s of data at nominal rates (200 Hz IMU, 20 Hz camera, 10 Hz GNSS, 5 Hz sky 1280x1024), %.1f s wall"
           % (a.robots, a.duration, wall))
-    print("%-8s %10s %10s %8s %6s %8s %10s %10s" % ("robot", "published", "received", "dropped", "lost", "refused", "lat p50", "lat p99"))
+    print("%-8s %10s %10s %8s %6s %8s %10s %10s %12s %12s" % ("robot", "published", "received", "dropped", "lost", "refused", "lat p50",
+                                                           "lat p99", "sky transit", "sky lag"))
     for n in names:
         lab = '{robot="%s",stream="%s"}'
-        streams = ("imu", "image", "features", "sky_image", "gnss_obs", "eph_kepler", "eph_glonass", "iono", "groundtruth")
+        # The replay's "published N samples" counts its timeline (sensor streams and ground truth);
+        # broadcast ephemerides and ionosphere are written once before it and not counted there.
+        streams = ("imu", "image", "features", "sky_image", "gnss_obs", "groundtruth")
         rec = sum(m.get(("skygvins_samples_received_total", lab % (n, s)), 0) for s in streams)
+        streams += ("eph_kepler", "eph_glonass", "iono")
         drop = sum(m.get(("skygvins_samples_dropped_total", lab % (n, s)), 0) for s in streams)
         lost = sum(m.get(("skygvins_samples_lost_total", lab % (n, s)), 0) for s in streams)
         refused = sum(v for (k, l), v in m.items() if k == "skygvins_samples_rejected_total" and 'robot="%s"' % n in l
                       and ('reason="QUEUE_FULL"' in l or 'reason="LATE"' in l or 'reason="BUFFER_FULL"' in l))
         p50 = m.get(("skygvins_pose_latency_seconds", '{robot="%s",quantile="0.5"}' % n), float("nan"))
         p99 = m.get(("skygvins_pose_latency_seconds", '{robot="%s",quantile="0.99"}' % n), float("nan"))
-        print("%-8s %10d %10d %8d %6d %8d %8.1f ms %8.1f ms" % (n, published[n], rec, drop, lost, refused, p50 * 1e3, p99 * 1e3))
+        # Where lateness comes from: DDS delivery (publish -> reader) vs how far a sky image trailed
+        # the robot's newest stamp when the worker took it (> reorder window: LATE).
+        transit = m.get(("skygvins_stream_transit_max_seconds", lab % (n, "sky_image")), float("nan"))
+        lag = m.get(("skygvins_stream_lag_max_seconds", lab % (n, "sky_image")), float("nan"))
+        print("%-8s %10d %10d %8d %6d %8d %8.1f ms %8.1f ms %9.0f ms %9.0f ms" % (n, published[n], rec, drop, lost, refused, p50 * 1e3,
+                                                                              p99 * 1e3, transit * 1e3, lag * 1e3))
+        for (k, l), v in sorted(m.items()):
+            if k == "skygvins_samples_rejected_total" and 'robot="%s"' % n in l and v:
+                print("         rejected %s: %d" % (l, v))
         if drop or lost or refused or rec != published[n]:
             ok = False
     print("PASS: zero drops" if ok else "FAIL: samples dropped, lost or refused")

@@ -32,8 +32,9 @@ def wrk(url, token, duration, connections, threads):
     if out.returncode != 0 or not m:
         raise RuntimeError("wrk failed: " + out.stdout + out.stderr)
     non2xx = re.search(r"Non-2xx or 3xx responses:\s+(\d+)", out.stdout)
-    p50 = re.search(r"50%\s+(\S+)", out.stdout)
-    p99 = re.search(r"99%\s+(\S+)", out.stdout)
+    # "Latency Distribution" rows ("     50%    1.23ms"); the stats table also has "NN.50%" cells.
+    p50 = re.search(r"^\s+50%\s+(\S+)", out.stdout, re.M)
+    p99 = re.search(r"^\s+99%\s+(\S+)", out.stdout, re.M)
     return float(m.group(1)), int(non2xx.group(1)) if non2xx else 0, p50.group(1) if p50 else "?", p99.group(1) if p99 else "?"
 
 

@@ -80,6 +80,13 @@
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <!-- A lost fragment is repaired after the reader's NACK, which answers a heartbeat: with the
+           Fast DDS default heartbeat period (3 s, rtps WriterTimes) one lost fragment makes an
+           image arrive seconds late, beyond any reorder window (LATE). 100 ms bounds the repair. -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+      </times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="skygvins_image_reader">

@@ -77,7 +77,10 @@ build_opts=(--format docker --network host --build-arg BASE_IMAGE="$base_image" 
 ccache_dir="${SKYGVINS_IMAGE_CCACHE:-$HOME/.cache/skygvins-image-ccache}"
 mkdir -p "$ccache_dir" && build_opts+=(-v "$ccache_dir:/ccache")
 t_build=$(date +%s)
-if podman build "${run_opts[@]}" "${build_opts[@]}" -f deploy/Dockerfile -t "$image" . >"${TMPDIR:-/tmp}/skygvins-deploy-build.log" 2>&1; then
+podman image rm "$image" >/dev/null 2>&1 || true   # untag an older build (its layers stay cached)
+# (podman build has been seen to exit 0 when it was stopped by a signal: the image must exist too.)
+if podman build "${run_opts[@]}" "${build_opts[@]}" -f deploy/Dockerfile -t "$image" . >"${TMPDIR:-/tmp}/skygvins-deploy-build.log" 2>&1 \
+   && podman image exists "$image"; then
   ok "image $image built in $(( $(date +%s) - t_build )) s ($(podman image inspect --format '{{.Size}}' "$image" | awk '{printf "%.0f MB", $1/1e6}'))"
 else
   tail -40 "${TMPDIR:-/tmp}/skygvins-deploy-build.log"

@@ -21,7 +21,7 @@ TEST(ServerConfig, ParsesEverySection) {
       "auth: {token_env: MY_TOKEN, session_ttl_s: 60}\n"
       "dds: {domain_id: 42, transport: shm, interfaces: [127.0.0.1]}\n"
       "robots: {max_robots: 3, allowed: [r1, r2], stale_after_s: 1.5}\n"
-      "ingest: {queue_capacity: 100, image_queue_capacity: 4, reorder_window_s: 0.1}\n"
+      "ingest: {queue_capacity: 100, image_queue_capacity: 4, reorder_window_s: 0.1, watermark: false}\n"
       "estimator: {mode: gvins}\n"
       "log_level: debug\n";
   ASSERT_EQ(ParseConfig(y, "c.yaml", &c), "");
@@ -31,6 +31,7 @@ TEST(ServerConfig, ParsesEverySection) {
   EXPECT_EQ(c.dds.transport, dds::TransportKind::kShm);
   EXPECT_EQ(c.robots.allowed.size(), 2u);
   EXPECT_DOUBLE_EQ(c.ingest.reorder_window_s, 0.1);
+  EXPECT_FALSE(c.ingest.watermark);
   EXPECT_EQ(c.estimator.mode, "gvins");
 }
 
@@ -52,6 +53,8 @@ TEST(ServerConfig, WrongTypeNamesKey) {
   EXPECT_NE(e.find("http.port: expected an integer"), std::string::npos) << e;
   const std::string e2 = ParseConfig("dds: {interfaces: 127.0.0.1}\n", "c.yaml", &c);
   EXPECT_NE(e2.find("dds.interfaces: expected a list"), std::string::npos) << e2;
+  const std::string e3 = ParseConfig("ingest: {watermark: yes}\n", "c.yaml", &c);
+  EXPECT_NE(e3.find("ingest.watermark: expected true or false, got 'yes'"), std::string::npos) << e3;
 }
 
 TEST(ServerConfig, RangeErrorsNameKeyAndValue) {

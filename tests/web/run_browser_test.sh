@@ -58,8 +58,6 @@ dds:
   interfaces: [127.0.0.1]
 robots:
   max_robots: 8
-ingest:
-  reorder_window_s: 0.5   # sky images (1.3 MB) arrive later than the small streams
 estimator:
   rig_file: $dataset/dataset.yaml
 log_level: info

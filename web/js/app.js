@@ -125,8 +125,8 @@ function openRobotView(id) {
     tsSats: new TimeSeries($('ts-sats'), [{ label: 'used', stroke: '#3ecf8e' }, { label: 'rejected', stroke: '#ff5d5d' }]),
     tsSolve: new TimeSeries($('ts-solve'), [{ label: 'solve time [ms]', stroke: '#f5b642' }]),
     satTNs: undefined,
-    gtEcef: [], gtEnu: [], gtAnchorKey: '', gtSince: 0, gtBusy: false, gtLastFetch: 0, gtTimer: null, gtMissing: false,
-    lastImageFetch: 0, imageBusy: false, imageTimer: null,
+    gtEcef: [], gtEnu: [], gtAnchorKey: '', gtSince: 0, gtMissing: false,
+    throttle: {},
     t0Ns: null, lastSolveT: null, abort: new AbortController(),
   };
   const r = robot(id);
@@ -154,8 +154,7 @@ function openRobotView(id) {
 function closeRobotView() {
   if (!view) return;
   view.abort.abort();
-  clearTimeout(view.imageTimer);
-  clearTimeout(view.gtTimer);
+  for (const st of Object.values(view.throttle)) clearTimeout(st.timer);
   $('sky-image').removeAttribute('src');
   view = null;
 }
@@ -217,17 +216,29 @@ function updateTruthView(p) {
   }
 }
 
-function refreshTruth(now) {
-  if (!view || view.gtBusy || view.gtMissing) return;
-  const wait = now ? 0 : view.gtLastFetch + TRUTH_REFRESH_MS - Date.now();
+// Runs fetch(v) for the open view at most once per periodMs, never two at once; a call inside the
+// period schedules one run at its end. State per kind in view.throttle[kind].
+function throttled(kind, periodMs, now, fetch) {
+  if (!view) return;
+  const st = view.throttle[kind] || (view.throttle[kind] = { busy: false, last: 0, timer: null });
+  if (st.busy) return;
+  const wait = now ? 0 : st.last + periodMs - Date.now();
   if (wait > 0) {
-    if (!view.gtTimer) view.gtTimer = setTimeout(() => { if (view) { view.gtTimer = null; refreshTruth(true); } }, wait);
+    if (!st.timer) st.timer = setTimeout(() => { st.timer = null; if (view) throttled(kind, periodMs, true, fetch); }, wait);
     return;
   }
   const v = view;
-  v.gtBusy = true;
-  v.gtLastFetch = Date.now();
-  api.getJson(`/v1/robots/${enc(v.id)}/groundtruth` + (v.gtSince ? `?since_ns=${BigInt(Math.floor(v.gtSince))}` : ''), v.abort.signal)
+  st.busy = true;
+  st.last = Date.now();
+  fetch(v).finally(() => { st.busy = false; });
+}
+
+function refreshTruth(now) {
+  if (view && !view.gtMissing) throttled('truth', TRUTH_REFRESH_MS, now, fetchTruth);
+}
+
+function fetchTruth(v) {
+  return api.getJson(`/v1/robots/${enc(v.id)}/groundtruth` + (v.gtSince ? `?since_ns=${BigInt(Math.floor(v.gtSince))}` : ''), v.abort.signal)
     .then((j) => {
       if (view !== v) return;
       const pts = parseGroundTruth(j).filter((q) => q.tNs > v.gtSince);
@@ -241,8 +252,7 @@ function refreshTruth(now) {
       if (view !== v) return;
       if (e instanceof api.ApiError && e.status === 404 && e.code === 'NO_GROUND_TRUTH') { v.gtMissing = true; updateTruthView(null); return; }
       reportFetchError(e);
-    })
-    .finally(() => { v.gtBusy = false; });
+    });
 }
 
 function onRobotHealth(r) {
@@ -303,24 +313,18 @@ function drawSatellites({ tNs, satellites, maskValid, maskReason }) {
 }
 
 function refreshImage(now) {
-  if (!view || view.imageBusy) return;
-  const wait = now ? 0 : view.lastImageFetch + IMAGE_REFRESH_MS - Date.now();
-  if (wait > 0) {
-    if (!view.imageTimer) view.imageTimer = setTimeout(() => { if (view) { view.imageTimer = null; refreshImage(true); } }, wait);
-    return;
-  }
-  const v = view;
-  v.imageBusy = true;
-  v.lastImageFetch = Date.now();
-  api.getImageDataUrl(`/v1/robots/${enc(v.id)}/sky.png`, v.abort.signal)
+  throttled('image', IMAGE_REFRESH_MS, now, fetchImage);
+}
+
+function fetchImage(v) {
+  return api.getImageDataUrl(`/v1/robots/${enc(v.id)}/sky.png`, v.abort.signal)
     .then((url) => {
       if (view !== v) return;
       if (!url) { $('sky-image-note').textContent = '(no sky image yet)'; return; }
       $('sky-image').src = url;
       $('sky-image-note').textContent = `updated ${new Date().toLocaleTimeString()}`;
     })
-    .catch(reportFetchError)
-    .finally(() => { v.imageBusy = false; });
+    .catch(reportFetchError);
 }
 
 // ---------------------------------------------------------------- stream
