@@ -342,7 +342,13 @@ class ServiceTest(unittest.TestCase):
         p = self.svc.replays["bravo"]
         p.send_signal(signal.SIGTERM)
         p.wait(timeout=5)
-        self.wait_for("bravo STALE", lambda: (self.py.health("bravo")[0] or {}).get("level") == "STALE", 10)
+        # Overall STALE comes first from the estimator's own per-sensor deadlines; the ingest
+        # component follows at robots.stale_after_s (2 s) without any sample: wait for both.
+        def bravo_stale():
+            h = self.py.health("bravo")[0] or {}
+            comps = {c["name"]: c["level"] for c in h.get("components", [])}
+            return h.get("level") == "STALE" and comps.get("ingest") == "STALE"
+        self.wait_for("bravo STALE (overall and ingest)", bravo_stale, 10)
         # The live robot's streams stay fresh (one sky image lost to the reorder window may make its
         # 1 Hz sky component STALE for a moment, so the check is on the continuous streams).
         alpha = self.py.health("alpha")[0]
