@@ -8,6 +8,8 @@
 namespace skygvins::gnss {
 
 using detail::Cols;
+using detail::kMaxYear;
+using detail::kMinYear;
 using detail::IntRequired;
 using detail::LineSource;
 using detail::Num;
@@ -143,6 +145,7 @@ class NavParser {
       c0 = 22;
     }
     if (r.prn < 1) src_.Fail("satellite.prn", "PRN must be positive");
+    if (r.toc.year < kMinYear || r.toc.year > kMaxYear) src_.Fail("toc.year", "out of range: " + std::to_string(r.toc.year));
     if (r.toc.month < 1 || r.toc.month > 12 || r.toc.day < 1 || r.toc.day > 31 || r.toc.hour > 23 || r.toc.hour < 0 ||
         r.toc.minute > 59 || r.toc.minute < 0 || r.toc.second < 0 || r.toc.second >= 61)
       src_.Fail("toc", "epoch out of range");
@@ -186,6 +189,12 @@ class NavParser {
     throw f;
   }
 
+  // A flag or count broadcast as a float field: must be a finite value an int holds.
+  int IntField(const Record& r, double v, const char* field) {
+    if (!(std::isfinite(v) && std::abs(v) <= 1.0e9)) FailAt(r, field, "not a valid integer value: " + std::to_string(v));
+    return static_cast<int>(v);
+  }
+
   void Store(const Record& r) {
     const std::vector<double>& d = r.d;
     if (r.sys == 'R') {
@@ -198,9 +207,9 @@ class NavParser {
       g.p_pz90 = Eigen::Vector3d(d[3], d[7], d[11]) * 1e3;
       g.v_pz90 = Eigen::Vector3d(d[4], d[8], d[12]) * 1e3;
       g.a_pz90 = Eigen::Vector3d(d[5], d[9], d[13]) * 1e3;
-      g.health = static_cast<int>(d[6]);
-      g.freq_channel = static_cast<int>(std::lround(d[10]));
-      g.age_days = static_cast<int>(d[14]);
+      g.health = IntField(r, d[6], "health");
+      g.freq_channel = IntField(r, std::round(d[10]), "frequency_number");
+      g.age_days = IntField(r, d[14], "age");
       const double rn = g.p_pz90.norm();
       if (!(rn > 2.0e7 && rn < 3.0e7)) FailAt(r, "x/y/z", "orbit radius " + std::to_string(rn) + " m out of range");
       if (g.freq_channel < -7 || g.freq_channel > 13) FailAt(r, "frequency_number", "out of range");
@@ -227,15 +236,15 @@ class NavParser {
     k.i0 = d[15]; k.crc = d[16]; k.omega = d[17]; k.omega_dot = d[18];
     k.idot = d[19];
     k.sv_accuracy_m = d[23];
-    k.health = static_cast<int>(d[24]);
+    k.health = IntField(r, d[24], "health");
     k.tgd[0] = d[25];
     k.transmission_sow = d[27];
     if (r.sys == 'G') {
-      k.codes_on_l2 = static_cast<int>(d[20]);
+      k.codes_on_l2 = IntField(r, d[20], "codes_l2/data_sources");
       k.iodc = d[26];
       k.fit_interval_h = d[28];
     } else if (r.sys == 'E') {
-      k.data_source = static_cast<int>(d[20]);
+      k.data_source = IntField(r, d[20], "codes_l2/data_sources");
       k.tgd[1] = d[26];
       k.iodc = d[3];
     } else {

@@ -8,6 +8,8 @@
 namespace skygvins::gnss {
 
 using detail::Cols;
+using detail::kMaxYear;
+using detail::kMinYear;
 using detail::LineSource;
 using detail::Num;
 using detail::NumRequired;
@@ -87,6 +89,7 @@ Calendar ReadCalendar(const LineSource& src, std::string_view l, size_t y, size_
   c.hour = IntRequired(src, l, h, 2, "epoch.hour");
   c.minute = IntRequired(src, l, mi, 2, "epoch.minute");
   c.second = NumRequired(src, l, s, s_width, "epoch.second");
+  if (c.year < kMinYear || c.year > kMaxYear) src.Fail("epoch.year", "out of range: " + std::to_string(c.year));
   if (c.month < 1 || c.month > 12) src.Fail("epoch.month", "out of range: " + std::to_string(c.month));
   if (c.day < 1 || c.day > 31) src.Fail("epoch.day", "out of range: " + std::to_string(c.day));
   if (c.hour < 0 || c.hour > 23) src.Fail("epoch.hour", "out of range: " + std::to_string(c.hour));
@@ -187,6 +190,8 @@ void RinexObsReader::Impl::ParseHeader() {
       c.hour = IntRequired(src, line, 18, 6, "TIME OF FIRST OBS.hour");
       c.minute = IntRequired(src, line, 24, 6, "TIME OF FIRST OBS.minute");
       c.second = NumRequired(src, line, 30, 13, "TIME OF FIRST OBS.second");
+      if (c.year < kMinYear || c.year > kMaxYear)
+        src.Fail("TIME OF FIRST OBS.year", "out of range: " + std::to_string(c.year));
       h.time_system = TimeSystemFromName(Trim(Cols(line, 48, 3)), h.file_system);
       h.first_obs = GnssTime::FromCalendar(h.time_system, c);
       h.has_first_obs = true;

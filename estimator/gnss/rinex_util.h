@@ -8,6 +8,10 @@
 
 namespace skygvins::gnss::detail {
 
+// Epoch years a reader accepts: GPS time starts in 1980; beyond 2200 is a corrupted field (and
+// int64 ns since 1980 would overflow long before the 2262 limit matters).
+inline constexpr int kMinYear = 1980, kMaxYear = 2200;
+
 // Thrown inside readers only; public entry points catch it and return the ReadError.
 struct ParseFailure {
   ReadError error;

@@ -94,6 +94,9 @@ bool DecodeRawxPayload(const uint8_t* p, size_t size, ObsEpoch* epoch, RawxInfo*
                 " payload bytes, got " + std::to_string(size));
   if (!std::isfinite(in.rcv_tow_s) || in.rcv_tow_s < 0.0 || in.rcv_tow_s >= 604800.0 + 1.0)
     return fail("rcvTow out of range");
+  // Full GPS week (u-blox resolves the 10-bit rollover). 9999 is year 2171: anything above is a
+  // corrupted field, and would overflow the int64 ns time.
+  if (in.week > 9999) return fail("week " + std::to_string(in.week) + " out of range");
   epoch->sats.clear();
   epoch->flag = 0;
   epoch->rcv_clock_offset_s = 0.0;

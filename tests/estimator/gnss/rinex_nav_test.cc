@@ -120,6 +120,41 @@ TEST(RinexNav, ImplausibleOrbitIsRejected) {
   EXPECT_EQ(err.field, "sqrt_a");
 }
 
+// Found by libFuzzer + UBSan: a year far outside GPS time overflowed the int64 ns clock, and a
+// huge float in an integer field (health) was cast to int. Both are now named errors.
+TEST(RinexNav, ImplausibleYearAndIntegerFieldsAreNamedErrors) {
+  const std::string path = testing::RinexDir() + "/07590920.05n";
+  SKYGVINS_REQUIRE_FILE(path);
+  const std::string text = Slurp(path);
+  const size_t rec = text.find('\n', text.find("END OF HEADER")) + 1;  // first record line
+  {
+    // RINEX 3 (4-digit years; 2-digit RINEX 2 years map into 1980-2079 by definition).
+    const std::string esbc = testing::RinexDir() + "/" + testing::kEsbcNav;
+    SKYGVINS_REQUIRE_FILE(esbc);
+    std::string bad = Slurp(esbc);
+    const size_t r3 = bad.find('\n', bad.find("END OF HEADER")) + 1;
+    bad.replace(r3 + 4, 4, "9999");
+    std::istringstream in(bad);
+    EphemerisStore store;
+    ReadError err;
+    EXPECT_FALSE(ReadRinexNav(in, "m.nav", &store, &err));
+    EXPECT_EQ(err.field, "toc.year") << err.message;
+  }
+  {
+    // Health is the 2nd field of broadcast-orbit line 6 (RINEX 2: 3 + 19 columns in).
+    std::string bad = text;
+    size_t pos = rec;
+    for (int i = 0; i < 6; ++i) pos = text.find('\n', pos) + 1;
+    const size_t f = pos + 3 + 19;
+    bad.replace(f, 19, " 0.800000000000D+13");
+    std::istringstream in(bad);
+    EphemerisStore store;
+    ReadError err;
+    EXPECT_FALSE(ReadRinexNav(in, "g.nav", &store, &err));
+    EXPECT_EQ(err.field, "health") << err.message;
+  }
+}
+
 TEST(RinexNav, UnknownSystemLetterIsAnError) {
   const std::string text =
       "     3.04           N: GNSS NAV DATA    M: MIXED            RINEX VERSION / TYPE\n"

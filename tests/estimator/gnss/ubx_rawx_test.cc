@@ -136,6 +136,20 @@ TEST(UbxRawx, PayloadLengthMustMatchNumMeas) {
   EXPECT_TRUE(std::isnan(e.sats[0].signals[0].pseudorange_m));
 }
 
+// Found by libFuzzer + UBSan: week 64256 overflowed the int64 ns clock.
+TEST(UbxRawx, ImplausibleWeekIsAnError) {
+  std::vector<uint8_t> p(16, 0);
+  p[8] = 0x00;
+  p[9] = 0xFB;  // week 64256
+  ObsEpoch e;
+  RawxInfo info;
+  std::string err;
+  EXPECT_FALSE(DecodeRawxPayload(p.data(), p.size(), &e, &info, &err));
+  EXPECT_NE(err.find("week 64256"), std::string::npos) << err;
+  p[9] = 0x09;  // week 2304
+  EXPECT_TRUE(DecodeRawxPayload(p.data(), p.size(), &e, &info, &err)) << err;
+}
+
 TEST(UbxRawx, GarbageBetweenFramesIsCounted) {
   const std::string path = testing::UbxDir() + "/" + kUbx;
   SKYGVINS_REQUIRE_FILE(path);
