@@ -45,8 +45,11 @@ bool ReadPng(const std::string& path, bool color, cv::Mat* out, std::string* err
 }
 
 bool WritePng(const std::string& path, const cv::Mat& img, std::string* error) {
-  // Compression level 1: fast, and deterministic for identical pixels.
-  const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 1};
+  // zlib level 1 with the run-length strategy (OpenCV's own default, which setting a level resets to
+  // Z_DEFAULT_STRATEGY): string matching gains little on noisy sky images and costs most of the
+  // encoding time; masks (long runs) stay small. Deterministic for identical pixels.
+  const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
+                                   cv::IMWRITE_PNG_STRATEGY_RLE};
   bool ok = false;
   try {
     ok = cv::imwrite(path, img, params);

@@ -60,6 +60,7 @@ struct Cand {
   int index;       // box index or -1 - tree index
   float d_min;     // nearest horizontal distance
   float el_max;    // highest elevation the object reaches
+  float el_rest;   // highest el_max of this and every farther candidate of the bin
 };
 
 }  // namespace
@@ -154,7 +155,7 @@ void SkyRenderer::Render(const Eigen::Isometry3d& T_w_c, uint64_t frame_seed, cv
     const double el_max_rad = std::atan2(z_top - o.z(), std::max(d, 0.01));
     const float el_max = static_cast<float>(std::sin(el_max_rad));  // compared with d.z() = sin(el)
     if (d < 0.01) {  // camera above/inside the footprint: every azimuth
-      for (auto& b : bins) b.push_back({index, 0.0f, el_max});
+      for (auto& b : bins) b.push_back({index, 0.0f, el_max, 0.0f});
       return;
     }
     double amin = 1e9, amax = -1e9;
@@ -169,7 +170,7 @@ void SkyRenderer::Render(const Eigen::Isometry3d& T_w_c, uint64_t frame_seed, cv
       }
     const int b0 = static_cast<int>(std::floor((ref + amin) / (2 * M_PI) * kBins)) - 1;
     const int b1 = static_cast<int>(std::floor((ref + amax) / (2 * M_PI) * kBins)) + 1;
-    for (int b = b0; b <= b1; ++b) bins[((b % kBins) + kBins) % kBins].push_back({index, static_cast<float>(d), el_max});
+    for (int b = b0; b <= b1; ++b) bins[((b % kBins) + kBins) % kBins].push_back({index, static_cast<float>(d), el_max, 0.0f});
   };
   const auto& boxes = world_.boxes();
   const auto& trees = world_.trees();
@@ -180,7 +181,11 @@ void SkyRenderer::Render(const Eigen::Isometry3d& T_w_c, uint64_t frame_seed, cv
     add(-1 - static_cast<int>(k), t.c.x() - t.radius, t.c.y() - t.radius, t.c.x() + t.radius, t.c.y() + t.radius,
         t.z_hi);
   }
-  for (auto& b : bins) std::sort(b.begin(), b.end(), [](const Cand& a, const Cand& c) { return a.d_min < c.d_min; });
+  for (auto& b : bins) {
+    std::sort(b.begin(), b.end(), [](const Cand& a, const Cand& c) { return a.d_min < c.d_min; });
+    float rest = -2.0f;
+    for (auto it = b.rbegin(); it != b.rend(); ++it) it->el_rest = rest = std::max(rest, it->el_max);
+  }
 
   const Eigen::Vector3f sun(static_cast<float>(std::cos(look_.sun_el_rad) * std::sin(look_.sun_az_rad)),
                             static_cast<float>(std::cos(look_.sun_el_rad) * std::cos(look_.sun_az_rad)),
@@ -213,6 +218,7 @@ void SkyRenderer::Render(const Eigen::Isometry3d& T_w_c, uint64_t frame_seed, cv
         const Eigen::Vector3d dd = d.cast<double>();
         const double horiz = std::max(1e-6, std::sqrt(std::max(0.0, 1.0 - dd.z() * dd.z())));
         for (const Cand& c : bins[b]) {
+          if (el > c.el_rest + 1e-4f) break;  // no remaining object reaches this high
           if (el > c.el_max + 1e-4f) continue;
           if (c.d_min / horiz > best) break;  // sorted by distance: nothing nearer remains
           double t;

@@ -214,6 +214,7 @@ void World::SetSkyline(uint64_t seed, double base_deg, double amp_deg) {
   }
   skyline_.resize(360);
   for (int i = 0; i < 360; ++i) skyline_[i] = (base_deg + amp_deg * (v[i] - lo) / (hi - lo)) * 3.141592653589793 / 180;
+  skyline_max_sin_ = std::sin(*std::max_element(skyline_.begin(), skyline_.end()));
 }
 
 double World::SkylineElevation(double az) const {
@@ -227,7 +228,7 @@ double World::SkylineElevation(double az) const {
 }
 
 bool World::BelowSkyline(const Eigen::Vector3d& d) const {
-  if (skyline_.empty()) return false;
+  if (skyline_.empty() || d.z() > skyline_max_sin_) return false;  // the interpolated profile never exceeds its max
   const double el = std::asin(std::clamp(d.z(), -1.0, 1.0));
   return el < SkylineElevation(std::atan2(d.x(), d.y()));
 }

@@ -87,6 +87,7 @@ class World {
   std::vector<std::vector<int>> cells_;
   double max_z_ = 0;
   std::vector<double> skyline_;  // elevation (rad) at 1 deg azimuth steps
+  double skyline_max_sin_ = -1;  // sin of its highest elevation: directions above it need no lookup
   mutable std::vector<uint32_t> stamp_;  // per object "already tested" marks (Cast is single-threaded)
   mutable uint32_t stamp_now_ = 0;
 };
