@@ -25,6 +25,10 @@ constexpr const char* kFeatureNames[kSkyFeatureCount] = {
     "std_s", "std_m", "std_l", "gradient_s", "gradient_m", "radius", "blue_minus_otsu", "grey_minus_otsu",
     "mean_blue_minus_red_m", "mean_blue_minus_red_l", "mean_brightness_l", "contrast_m", "mean_saturation_l"};
 
+constexpr const char* kFineFeatureNames[kSkyFineFeatureCount] = {
+    "coarse_logit", "blue_rel", "green_rel", "red_rel", "blue_minus_local", "green_minus_local", "red_minus_local",
+    "blue_minus_red"};
+
 int OddWindow(double size) { return std::max(3, 2 * static_cast<int>(std::lround(size / 2.0)) + 1); }
 
 // Otsu threshold (0..1) of an 8-bit-quantised plane inside the region.
@@ -68,6 +72,7 @@ cv::Mat LocalStd(const cv::Mat& grey, int k) {
 }  // namespace
 
 const char* SkyFeatureName(int i) { return i >= 0 && i < kSkyFeatureCount ? kFeatureNames[i] : "?"; }
+const char* SkyFineFeatureName(int i) { return i >= 0 && i < kSkyFineFeatureCount ? kFineFeatureNames[i] : "?"; }
 
 bool ComputeSkyFeatures(const ImageView& img, const ValidRegion& region, SkyFeatureImage* out, std::string* error) {
   std::string why;
@@ -176,6 +181,8 @@ bool SkyClassifierModel::IsValid(std::string* why) const {
   std::string w;
   if (!stage1.IsValid(kSkyFeatureCount, &w)) return fail("stage 1: " + w);
   if (stage2.hidden != 0 && !stage2.IsValid(kSkyStage2FeatureCount, &w)) return fail("stage 2: " + w);
+  if (fine.hidden != 0 && !fine.IsValid(kSkyFineFeatureCount, &w)) return fail("fine stage: " + w);
+  if (!(fine_band >= 0.0f && fine_band <= kSkyLogitClamp)) return fail("fine_band must be in [0, 9]");
   if (!(threshold > 0.0f && threshold < 1.0f)) return fail("threshold must be in (0, 1)");
   if (smooth_kernel < 1 || smooth_kernel > 31 || smooth_kernel % 2 == 0) return fail("smooth must be odd in [1, 31]");
   if (work_radius < 0 || work_radius > 8192) return fail("work_radius must be in [0, 8192]");
@@ -188,7 +195,7 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
   m.stage1.inputs = kSkyFeatureCount;
   std::string line;
   int lineno = 0;
-  bool header = false, have_b2 = false, have_s2_b2 = false;
+  bool header = false, have_b2 = false, have_s2_b2 = false, have_fine_b2 = false;
   auto fail = [&](const std::string& msg) {
     if (error) *error = source + ":" + std::to_string(lineno) + ": " + msg;
     return false;
@@ -212,9 +219,12 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
       return v->size() == n;
     };
     const bool s2 = key.rfind("s2_", 0) == 0;
-    SkyMlp& mlp = s2 ? m.stage2 : m.stage1;
-    const std::string k = s2 ? key.substr(3) : key;
-    const size_t F = static_cast<size_t>(s2 ? kSkyStage2FeatureCount : kSkyFeatureCount);
+    const bool fn = key.rfind("fine_", 0) == 0 && key != "fine_band" && key != "fine_features";
+    SkyMlp& mlp = s2 ? m.stage2 : (fn ? m.fine : m.stage1);
+    const std::string k = s2 ? key.substr(3) : (fn ? key.substr(5) : key);
+    const size_t F =
+        static_cast<size_t>(s2 ? kSkyStage2FeatureCount : (fn ? kSkyFineFeatureCount : kSkyFeatureCount));
+    const char* hidden_key = s2 ? "s2_hidden" : (fn ? "fine_hidden" : "hidden");
     const size_t H = static_cast<size_t>(std::max(mlp.hidden, 0));
     if (!header) {
       int version = 0;
@@ -230,6 +240,19 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
       for (size_t i = 0; i < names.size(); ++i)
         if (names[i] != kFeatureNames[i])
           return fail("feature " + std::to_string(i) + " is '" + names[i] + "', expected '" + kFeatureNames[i] + "'");
+    } else if (key == "fine_features") {
+      std::vector<std::string> names;
+      std::string n;
+      while (ls >> n) names.push_back(n);
+      if (names.size() != static_cast<size_t>(kSkyFineFeatureCount))
+        return fail("model has " + std::to_string(names.size()) + " fine features, this build " +
+                    std::to_string(kSkyFineFeatureCount));
+      for (size_t i = 0; i < names.size(); ++i)
+        if (names[i] != kFineFeatureNames[i])
+          return fail("fine feature " + std::to_string(i) + " is '" + names[i] + "', expected '" +
+                      kFineFeatureNames[i] + "'");
+    } else if (key == "fine_band") {
+      if (!(ls >> m.fine_band)) return fail("fine_band: expected a number");
     } else if (key == "threshold") {
       if (!(ls >> m.threshold)) return fail("threshold: expected a number");
     } else if (key == "smooth") {
@@ -245,7 +268,7 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
       if (!read_floats(k == "mean" ? &mlp.mean : &mlp.inv_std, F))
         return fail(key + ": expected " + std::to_string(F) + " numbers");
     } else if (k == "w1") {
-      if (H == 0) return fail(key + " before " + (s2 ? "s2_hidden" : "hidden"));
+      if (H == 0) return fail(key + " before " + hidden_key);
       if (!read_floats(&mlp.w1, H * F)) return fail(key + ": expected " + std::to_string(H * F) + " numbers");
     } else if (k == "b1" || k == "w2") {
       if (!read_floats(k == "b1" ? &mlp.b1 : &mlp.w2, H)) return fail(key + ": expected " + std::to_string(H) + " numbers");
@@ -253,7 +276,7 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
       std::vector<float> v;
       if (!read_floats(&v, 1)) return fail(key + ": expected 1 number");
       mlp.b2 = v[0];
-      (s2 ? have_s2_b2 : have_b2) = true;
+      (s2 ? have_s2_b2 : (fn ? have_fine_b2 : have_b2)) = true;
     } else {
       return fail("unknown key '" + key + "'");
     }
@@ -261,6 +284,7 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
   if (!header) return fail("empty model");
   if (!have_b2) return fail("missing b2");
   if (m.stage2.hidden != 0 && !have_s2_b2) return fail("missing s2_b2");
+  if (m.fine.hidden != 0 && !have_fine_b2) return fail("missing fine_b2");
   std::string why;
   if (!m.IsValid(&why)) return fail(why);
   *out = std::move(m);
@@ -291,6 +315,12 @@ void WriteSkyClassifier(const SkyClassifierModel& m, std::ostream& out, const st
   };
   put_mlp("", m.stage1);
   if (m.stage2.hidden != 0) put_mlp("s2_", m.stage2);
+  if (m.fine.hidden != 0) {
+    out << "fine_features";
+    for (const char* n : kFineFeatureNames) out << ' ' << n;
+    out << "\nfine_band " << m.fine_band << "\n";
+    put_mlp("fine_", m.fine);
+  }
   out.precision(prec);
 }
 
@@ -306,35 +336,63 @@ const SkyClassifierModel& DefaultSkyClassifier() {
   return model;
 }
 
-void PredictMlp(const SkyFeatureImage& f, const ValidRegion& region, const SkyMlp& m, std::vector<float>* prob) {
-  const int w = f.width, h = f.height, F = m.inputs, H = m.hidden;
-  prob->assign(static_cast<size_t>(w) * h, 0.0f);
-  std::vector<float> z(static_cast<size_t>(F) * w), acc(static_cast<size_t>(w)), out(static_cast<size_t>(w));
+void MlpLogits(const SkyMlp& m, float* z, int n, float* out) {
+  const int F = m.inputs, H = m.hidden;
+  for (int k = 0; k < F; ++k) {
+    float* zk = z + static_cast<size_t>(k) * n;
+    const float mu = m.mean[static_cast<size_t>(k)], is = m.inv_std[static_cast<size_t>(k)];
+    for (int x = 0; x < n; ++x) zk[x] = (zk[x] - mu) * is;
+  }
+  std::fill(out, out + n, m.b2);
+  // Hidden units in blocks over the columns so the accumulator stays in L1.
+  constexpr int kBlock = 512;
+  float acc[kBlock];
+  for (int x0 = 0; x0 < n; x0 += kBlock) {
+    const int nb = std::min(kBlock, n - x0);
+    for (int j = 0; j < H; ++j) {
+      const float* wj = m.w1.data() + static_cast<size_t>(j) * F;
+      std::fill(acc, acc + nb, m.b1[static_cast<size_t>(j)]);
+      for (int k = 0; k < F; ++k) {
+        const float wk = wj[k];
+        const float* zk = z + static_cast<size_t>(k) * n + x0;
+        for (int x = 0; x < nb; ++x) acc[x] += wk * zk[x];
+      }
+      const float v = m.w2[static_cast<size_t>(j)];
+      float* o = out + x0;
+      for (int x = 0; x < nb; ++x) o[x] += v * std::max(acc[x], 0.0f);  // ReLU
+    }
+  }
+}
+
+namespace {
+
+// Per-pixel logits (as_prob: sigmoid) of one perceptron over the region of f; 0 outside.
+void PredictRows(const SkyFeatureImage& f, const ValidRegion& region, const SkyMlp& m, bool as_prob,
+                 std::vector<float>* res) {
+  const int w = f.width, h = f.height, F = m.inputs;
+  res->assign(static_cast<size_t>(w) * h, as_prob ? 0.0f : -kSkyLogitClamp);
+  std::vector<float> z(static_cast<size_t>(F) * w), out(static_cast<size_t>(w));
   for (int y = 0; y < h; ++y) {
     const RowSpan s = region.rows[static_cast<size_t>(y)];
     const int n = s.end - s.begin;
     if (n <= 0) continue;
     for (int k = 0; k < F; ++k) {
       const float* src = f.plane(k) + static_cast<size_t>(y) * w + s.begin;
-      float* dst = z.data() + static_cast<size_t>(k) * w;
-      const float mu = m.mean[static_cast<size_t>(k)], is = m.inv_std[static_cast<size_t>(k)];
-      for (int x = 0; x < n; ++x) dst[x] = (src[x] - mu) * is;
+      std::copy(src, src + n, z.data() + static_cast<size_t>(k) * n);
     }
-    std::fill(out.begin(), out.begin() + n, m.b2);
-    for (int j = 0; j < H; ++j) {
-      const float* wj = m.w1.data() + static_cast<size_t>(j) * F;
-      std::fill(acc.begin(), acc.begin() + n, m.b1[static_cast<size_t>(j)]);
-      for (int k = 0; k < F; ++k) {
-        const float wk = wj[k];
-        const float* zk = z.data() + static_cast<size_t>(k) * w;
-        for (int x = 0; x < n; ++x) acc[x] += wk * zk[x];
-      }
-      const float v = m.w2[static_cast<size_t>(j)];
-      for (int x = 0; x < n; ++x) out[x] += v * std::max(acc[x], 0.0f);  // ReLU
-    }
-    float* p = prob->data() + static_cast<size_t>(y) * w + s.begin;
-    for (int x = 0; x < n; ++x) p[x] = 1.0f / (1.0f + std::exp(-out[x]));
+    MlpLogits(m, z.data(), n, out.data());
+    float* p = res->data() + static_cast<size_t>(y) * w + s.begin;
+    if (as_prob)
+      for (int x = 0; x < n; ++x) p[x] = 1.0f / (1.0f + std::exp(-out[x]));
+    else
+      for (int x = 0; x < n; ++x) p[x] = std::clamp(out[x], -kSkyLogitClamp, kSkyLogitClamp);
   }
+}
+
+}  // namespace
+
+void PredictMlp(const SkyFeatureImage& f, const ValidRegion& region, const SkyMlp& m, std::vector<float>* prob) {
+  PredictRows(f, region, m, true, prob);
 }
 
 void AppendContextFeatures(const SkyFeatureImage& f, const ValidRegion& region, const std::vector<float>& p1,
@@ -396,30 +454,187 @@ bool ComputeWorkFeatures(const ImageView& img, const ValidRegion& region, int wo
   return ComputeSkyFeatures(sv, out->region, &out->features, error);
 }
 
-bool SkyProbability(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m,
-                    std::vector<float>* prob_full, std::string* error) {
+bool SkyCoarseLogit(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, SkyCoarse* c,
+                    std::string* error) {
   std::string why;
   if (!m.IsValid(&why)) {
     if (error) *error = "model: " + why;
     return false;
   }
-  SkyWorkImage work;
-  if (!ComputeWorkFeatures(img, region, m.work_radius, &work, error)) return false;
+  if (!ComputeWorkFeatures(img, region, m.work_radius, &c->work, error)) return false;
+  SkyWorkImage& work = c->work;
+  // 95th percentile of the grey level (B+G+R)/3 inside the work region: the fine features' scale.
+  {
+    Histogram256 hist{};
+    uint64_t n = 0;
+    for (int y = 0; y < work.height; ++y) {
+      const RowSpan s = work.region.rows[static_cast<size_t>(y)];
+      const uint8_t* p = work.bgr.data() + static_cast<size_t>(y) * work.width * 3;
+      for (int x = s.begin; x < s.end; ++x, ++n) ++hist[(p[3 * x] + p[3 * x + 1] + p[3 * x + 2] + 1) / 3];
+    }
+    uint64_t acc = 0;
+    c->p95 = 1.0f;
+    for (int i = 0; i < 256; ++i) {
+      acc += hist[static_cast<size_t>(i)];
+      if (static_cast<double>(acc) >= 0.95 * static_cast<double>(n)) {
+        c->p95 = static_cast<float>(std::max(1, i)) / 255.0f;
+        break;
+      }
+    }
+  }
+  const bool last_is_stage1 = m.stage2.hidden == 0;
+  const bool smooth = m.smooth_kernel > 1;
+  if (last_is_stage1 && !smooth) {
+    PredictRows(work.features, work.region, m.stage1, false, &c->logit);
+    return true;
+  }
   std::vector<float> prob;
   PredictMlp(work.features, work.region, m.stage1, &prob);
-  if (m.stage2.hidden != 0) {
+  if (!last_is_stage1) {
     AppendContextFeatures(work.features, work.region, prob, &work.features);
+    if (!smooth) {
+      PredictRows(work.features, work.region, m.stage2, false, &c->logit);
+      return true;
+    }
     PredictMlp(work.features, work.region, m.stage2, &prob);
   }
   cv::Mat p(work.height, work.width, CV_32F, prob.data());
-  if (m.smooth_kernel > 1) cv::blur(p, p, cv::Size(m.smooth_kernel, m.smooth_kernel));
-  prob_full->resize(static_cast<size_t>(img.width) * img.height);
-  cv::Mat full(img.height, img.width, CV_32F, prob_full->data());
-  if (work.width != img.width || work.height != img.height)
-    cv::resize(p, full, full.size(), 0, 0, cv::INTER_LINEAR);
-  else
-    p.copyTo(full);
+  cv::blur(p, p, cv::Size(m.smooth_kernel, m.smooth_kernel));
+  c->logit.assign(prob.size(), -kSkyLogitClamp);
+  for (int y = 0; y < work.height; ++y) {
+    const RowSpan s = work.region.rows[static_cast<size_t>(y)];
+    for (int x = s.begin; x < s.end; ++x) {
+      const size_t i = static_cast<size_t>(y) * work.width + x;
+      const float q = std::clamp(prob[i], 1e-6f, 1.0f - 1e-6f);
+      c->logit[i] = std::clamp(std::log(q / (1.0f - q)), -kSkyLogitClamp, kSkyLogitClamp);
+    }
+  }
   return true;
+}
+
+void VisitFineRows(const ImageView& img, const ValidRegion& region, const SkyCoarse& c, float band,
+                   void (*fn)(const SkyFineRow&, void*), void* ctx) {
+  const int W = img.width, H = img.height, w = c.work.width, h = c.work.height;
+  // Bilinear taps in the cv::resize INTER_LINEAR convention (pixel centres aligned), clamped.
+  auto taps = [](int full, int small, std::vector<int>* i0, std::vector<float>* a) {
+    i0->resize(static_cast<size_t>(full));
+    a->resize(static_cast<size_t>(full));
+    const double sc = static_cast<double>(small) / full;
+    for (int x = 0; x < full; ++x) {
+      double u = std::clamp((x + 0.5) * sc - 0.5, 0.0, static_cast<double>(small - 1));
+      int k = std::min(static_cast<int>(u), std::max(0, small - 2));
+      (*i0)[static_cast<size_t>(x)] = k;
+      (*a)[static_cast<size_t>(x)] = small > 1 ? static_cast<float>(u - k) : 0.0f;
+    }
+  };
+  std::vector<int> tx0, ty0;
+  std::vector<float> ax, ay;
+  taps(W, w, &tx0, &ax);
+  taps(H, h, &ty0, &ay);
+  const int dx1 = w > 1 ? 1 : 0;
+  std::vector<float> coarse(static_cast<size_t>(W)), feats(static_cast<size_t>(kSkyFineFeatureCount) * W);
+  std::vector<int> cols(static_cast<size_t>(W));
+  const int ch = img.channels();
+  const int ob = img.format == PixelFormat::kRgb8 ? 2 : 0, og = ch == 3 ? 1 : 0,
+            orr = img.format == PixelFormat::kBgr8 ? 2 : 0;
+  const float inv255 = 1.0f / 255.0f, inv_p95 = 1.0f / c.p95;
+  SkyFineRow row;
+  for (int y = 0; y < H; ++y) {
+    const RowSpan s = region.rows[static_cast<size_t>(y)];
+    if (s.end <= s.begin) continue;
+    const int y0 = ty0[static_cast<size_t>(y)], y1 = std::min(y0 + 1, h - 1);
+    const float b = ay[static_cast<size_t>(y)];
+    const float* l0 = c.logit.data() + static_cast<size_t>(y0) * w;
+    const float* l1 = c.logit.data() + static_cast<size_t>(y1) * w;
+    const int nx = s.end - s.begin;
+    int n = 0;
+    for (int x = s.begin; x < s.end; ++x) {
+      const int k = tx0[static_cast<size_t>(x)];
+      const float a = ax[static_cast<size_t>(x)];
+      const float top = l0[k] + a * (l0[k + dx1] - l0[k]), bot = l1[k] + a * (l1[k + dx1] - l1[k]);
+      const float v = top + b * (bot - top);
+      coarse[static_cast<size_t>(x - s.begin)] = v;
+      if (std::abs(v) < band) cols[static_cast<size_t>(n++)] = x;
+    }
+    if (n > 0) {
+      const uint8_t* px = img.row(y);
+      const uint8_t* c0 = c.work.bgr.data() + static_cast<size_t>(y0) * w * 3;
+      const uint8_t* c1 = c.work.bgr.data() + static_cast<size_t>(y1) * w * 3;
+      float* f = feats.data();
+      for (int i = 0; i < n; ++i) {
+        const int x = cols[static_cast<size_t>(i)];
+        const uint8_t* p = px + static_cast<size_t>(x) * ch;
+        const float pb = p[ob] * inv255, pg = p[og] * inv255, pr = p[orr] * inv255;
+        const int k = tx0[static_cast<size_t>(x)];
+        const float a = ax[static_cast<size_t>(x)];
+        float local[3];
+        for (int q = 0; q < 3; ++q) {
+          const float t0 = c0[3 * k + q] + a * (c0[3 * (k + dx1) + q] - c0[3 * k + q]);
+          const float t1 = c1[3 * k + q] + a * (c1[3 * (k + dx1) + q] - c1[3 * k + q]);
+          local[q] = (t0 + b * (t1 - t0)) * inv255;
+        }
+        f[0 * n + i] = coarse[static_cast<size_t>(x - s.begin)];
+        f[1 * n + i] = pb * inv_p95;
+        f[2 * n + i] = pg * inv_p95;
+        f[3 * n + i] = pr * inv_p95;
+        f[4 * n + i] = (pb - local[0]) * inv_p95;
+        f[5 * n + i] = (pg - local[1]) * inv_p95;
+        f[6 * n + i] = (pr - local[2]) * inv_p95;
+        f[7 * n + i] = pb - pr;
+      }
+    }
+    row.y = y;
+    row.x0 = s.begin;
+    row.x1 = s.begin + nx;
+    row.coarse = coarse.data();
+    row.n = n;
+    row.cols = cols.data();
+    row.feats = feats.data();
+    fn(row, ctx);
+  }
+}
+
+namespace {
+
+// Final per-row score: the coarse logit, replaced by the fine perceptron's inside the band.
+template <typename Sink>
+bool ScoreRows(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, std::string* error,
+               Sink&& sink) {
+  SkyCoarse c;
+  if (!SkyCoarseLogit(img, region, m, &c, error)) return false;
+  struct Ctx {
+    const SkyClassifierModel* m;
+    Sink* sink;
+    std::vector<float> z, out, score;
+  } ctx{&m, &sink, {}, {}, std::vector<float>(static_cast<size_t>(img.width))};
+  const bool fine = m.fine.hidden != 0;
+  VisitFineRows(img, region, c, fine ? m.fine_band : 0.0f,
+                [](const SkyFineRow& r, void* p) {
+                  Ctx& x = *static_cast<Ctx*>(p);
+                  const int nx = r.x1 - r.x0;
+                  std::copy(r.coarse, r.coarse + nx, x.score.begin());
+                  if (r.n > 0) {
+                    x.z.assign(r.feats, r.feats + static_cast<size_t>(kSkyFineFeatureCount) * r.n);
+                    x.out.resize(static_cast<size_t>(r.n));
+                    MlpLogits(x.m->fine, x.z.data(), r.n, x.out.data());
+                    for (int i = 0; i < r.n; ++i)
+                      x.score[static_cast<size_t>(r.cols[i] - r.x0)] =
+                          std::clamp(x.out[static_cast<size_t>(i)], -kSkyLogitClamp, kSkyLogitClamp);
+                  }
+                  (*x.sink)(r.y, r.x0, r.x1, x.score.data());
+                },
+                &ctx);
+  return true;
+}
+
+}  // namespace
+
+bool SkyScore(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, std::vector<float>* score,
+              std::string* error) {
+  score->assign(static_cast<size_t>(std::max(0, img.width)) * std::max(0, img.height), -kSkyLogitClamp);
+  return ScoreRows(img, region, m, error, [&](int y, int x0, int x1, const float* v) {
+    std::copy(v, v + (x1 - x0), score->data() + static_cast<size_t>(y) * img.width + x0);
+  });
 }
 
 void RemoveSmallSkyComponents(Mask* mask, const ValidRegion& region, double min_fraction) {
@@ -439,16 +654,17 @@ void RemoveSmallSkyComponents(Mask* mask, const ValidRegion& region, double min_
 
 bool ClassifySky(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, Mask* out,
                  std::string* error) {
-  std::vector<float> prob;
-  if (!SkyProbability(img, region, m, &prob, error)) return false;
-  out->Reset(img.width, img.height);
-  for (int y = 0; y < img.height; ++y) {
-    const RowSpan s = region.rows[static_cast<size_t>(y)];
-    const float* pr = prob.data() + static_cast<size_t>(y) * img.width;
-    uint8_t* o = out->row(y);
-    for (int x = s.begin; x < s.end; ++x) o[x] = pr[x] >= m.threshold ? 255 : 0;
-  }
-  RemoveSmallSkyComponents(out, region, m.min_component);
+  const float t = std::clamp(m.threshold, 1e-6f, 1.0f - 1e-6f);
+  const float tl = std::log(t / (1.0f - t));
+  Mask mask;
+  mask.Reset(std::max(0, img.width), std::max(0, img.height));
+  if (!ScoreRows(img, region, m, error, [&](int y, int x0, int x1, const float* v) {
+        uint8_t* o = mask.row(y);
+        for (int x = x0; x < x1; ++x) o[x] = v[x - x0] >= tl ? 255 : 0;
+      }))
+    return false;
+  RemoveSmallSkyComponents(&mask, region, m.min_component);
+  *out = std::move(mask);
   return true;
 }
 

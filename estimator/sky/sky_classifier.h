@@ -1,10 +1,15 @@
 #pragma once
-// "skyclf": our sky segmentation. A small per-pixel classifier (one-hidden-layer perceptron) over
-// colour and texture features that are normalised per image (so exposure changes move the
-// features little): colour, blue-ness, saturation, brightness relative to the image, local grey
-// variation at two scales, gradient energy, and the distance from the lens centre. Trained offline
-// by tools/sky_train on ../shared/data/sky_fisheye_masks with leave-one-image-out validation;
-// the parameters are estimator/sky/trained/skyclf.txt, compiled in as the default model.
+// "skyclf": our sky segmentation, a coarse-to-fine cascade of small per-pixel perceptrons.
+//  1. Coarse, at a reduced "work" scale (the lens circle resampled to work_radius px): stage 1 on
+//     colour and texture features normalised per image (colour, blue-ness, saturation, brightness
+//     relative to the image, local grey variation at three scales, gradient energy, distance from
+//     the lens centre); stage 2 (auto-context) adds stage 1's P(sky) and its local means.
+//  2. Fine, at full resolution, only where the coarse logit is uncertain (|logit| < fine_band:
+//     tree crowns, silhouettes): a third perceptron on the bilinearly upsampled coarse logit and
+//     the pixel's own colour and its difference from the local (work-scale) colour. Thin gaps in
+//     foliage and sharp roof lines come back without paying full-resolution features everywhere.
+// Trained offline by tools/sky_train on ../shared/data/sky_fisheye_masks with leave-one-image-out
+// validation; the parameters are estimator/sky/trained/skyclf.txt, compiled in as the default model.
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -44,9 +49,16 @@ struct SkyMlp {
 inline constexpr int kSkyContextFeatureCount = 4;
 inline constexpr int kSkyStage2FeatureCount = kSkyFeatureCount + kSkyContextFeatureCount;
 
+// Full-resolution refinement inputs: coarse logit (bilinear), colour / p95 brightness (b, g, r),
+// colour minus the bilinear work-scale colour (b, g, r, / p95), blue minus red.
+inline constexpr int kSkyFineFeatureCount = 8;
+const char* SkyFineFeatureName(int i);
+
 struct SkyClassifierModel {
   SkyMlp stage1;        // kSkyFeatureCount inputs
   SkyMlp stage2;        // kSkyStage2FeatureCount inputs; optional (hidden == 0)
+  SkyMlp fine;          // kSkyFineFeatureCount inputs; optional (hidden == 0)
+  float fine_band = 4.0f;  // refine full-resolution pixels whose coarse logit is inside (-band, band)
   float threshold = 0.5f;  // sky if P(sky) >= threshold
   int smooth_kernel = 1;   // odd box size applied to P(sky) (at work scale) before thresholding
   int work_radius = 0;     // classify at a scale where the lens circle has this radius
@@ -82,15 +94,44 @@ void PredictMlp(const SkyFeatureImage& f, const ValidRegion& region, const SkyMl
 void AppendContextFeatures(const SkyFeatureImage& f, const ValidRegion& region, const std::vector<float>& p1,
                            SkyFeatureImage* out);
 
-// P(sky) at full resolution (row-major, width * height; 0 outside the region): features at work
-// scale -> MLP -> smoothing -> bilinear upsampling.
-bool SkyProbability(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m,
-                    std::vector<float>* prob, std::string* error);
+// The coarse stages at work scale: work image, features and the logit of P(sky) (after the
+// optional smoothing; clamped to +-kSkyLogitClamp, -kSkyLogitClamp outside the work region), and
+// the image's 95th-percentile grey level (0..1) used to normalise the fine features.
+inline constexpr float kSkyLogitClamp = 9.0f;
+struct SkyCoarse {
+  SkyWorkImage work;
+  std::vector<float> logit;  // work.width * work.height
+  float p95 = 1.0f;
+};
+bool SkyCoarseLogit(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, SkyCoarse* out,
+                    std::string* error);
+
+// Visits the region's full-resolution pixels row by row. For each row y the callback gets the
+// column span [x0, x1) and the coarse logit upsampled bilinearly (cv::resize INTER_LINEAR
+// convention) in coarse[0 .. x1-x0), plus the list of columns whose |coarse| < band with their
+// fine features (plane-major, feats[k * n + i], n = number of such columns).
+struct SkyFineRow {
+  int y = 0, x0 = 0, x1 = 0;
+  const float* coarse = nullptr;
+  int n = 0;
+  const int* cols = nullptr;
+  const float* feats = nullptr;  // kSkyFineFeatureCount x n
+};
+void VisitFineRows(const ImageView& img, const ValidRegion& region, const SkyCoarse& c, float band,
+                   void (*fn)(const SkyFineRow&, void*), void* ctx);
+
+// Logits of one perceptron on n inputs stored plane-major (z[k * n + i]); z is overwritten.
+void MlpLogits(const SkyMlp& m, float* z, int n, float* out);
+
+// Final sky score (logit of P(sky)) at full resolution, row-major width * height,
+// -kSkyLogitClamp outside the region: coarse cascade, upsampling, fine refinement in the band.
+bool SkyScore(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, std::vector<float>* score,
+              std::string* error);
 
 // Clears 8-connected sky components of *mask smaller than min_fraction * region.Area().
 void RemoveSmallSkyComponents(Mask* mask, const ValidRegion& region, double min_fraction);
 
-// SkyProbability -> threshold -> RemoveSmallSkyComponents, into *out (255 = sky inside region).
+// SkyScore -> threshold -> RemoveSmallSkyComponents, into *out (255 = sky inside region).
 bool ClassifySky(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, Mask* out,
                  std::string* error);
 

@@ -60,6 +60,9 @@ struct TrainConfig {
   int smooth = 5;
   int work_radius = 0;
   bool stage2 = false;
+  int fine_hidden = 0;       // 0: no full-resolution refinement stage
+  float fine_band = 4.0f;    // refine where |coarse logit| < band
+  int fine_samples = 20000;  // per training image, drawn from its band pixels
 };
 
 SkyMlp TrainMlp(const std::vector<const Sample*>& all, int F, const TrainConfig& cfg) {
@@ -165,6 +168,61 @@ void AddStage2Samples(const Labelled& d, const SkyMlp& s1, std::vector<Sample>* 
   }
 }
 
+SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainConfig& cfg);
+
+// Fine-stage samples of one image: up to cfg.fine_samples of its full-resolution band pixels
+// (|coarse logit| < band under the coarse model mc), drawn uniformly with a per-image seed.
+void AddFineSamples(const Labelled& d, const SkyClassifierModel& mc, const TrainConfig& cfg, uint32_t seed,
+                    std::vector<Sample>* out) {
+  const ImageView v{d.bgr.cols, d.bgr.rows, PixelFormat::kBgr8, d.bgr.step[0], d.bgr.data};
+  SkyCoarse c;
+  std::string err;
+  if (!SkyCoarseLogit(v, d.region, mc, &c, &err)) {
+    std::fprintf(stderr, "sky_train: %s: %s\n", d.name.c_str(), err.c_str());
+    std::exit(1);
+  }
+  struct Ctx {
+    const Labelled* d;
+    std::vector<Sample> all;
+  } ctx{&d, {}};
+  VisitFineRows(v, d.region, c, cfg.fine_band,
+                [](const SkyFineRow& r, void* p) {
+                  Ctx& x = *static_cast<Ctx*>(p);
+                  for (int i = 0; i < r.n; ++i) {
+                    Sample s{};
+                    for (int k = 0; k < kSkyFineFeatureCount; ++k) s.x[k] = r.feats[k * r.n + i];
+                    s.y = x.d->truth.at(r.cols[i], r.y) >= 128 ? 1.0f : 0.0f;
+                    x.all.push_back(s);
+                  }
+                },
+                &ctx);
+  std::mt19937 rng(seed);
+  std::shuffle(ctx.all.begin(), ctx.all.end(), rng);
+  if (ctx.all.size() > static_cast<size_t>(cfg.fine_samples)) ctx.all.resize(static_cast<size_t>(cfg.fine_samples));
+  out->insert(out->end(), ctx.all.begin(), ctx.all.end());
+}
+
+// The fine stage learns on out-of-fold coarse maps: each half of the training images is seen
+// through a coarse model trained on the other half, so its inputs are as uncertain as on new images.
+void AddFineStage(const std::vector<const Labelled*>& data, const TrainConfig& cfg, SkyClassifierModel* m) {
+  TrainConfig coarse_cfg = cfg;
+  coarse_cfg.fine_hidden = 0;
+  std::vector<const Labelled*> half[2];
+  for (size_t i = 0; i < data.size(); ++i) half[i % 2].push_back(data[i]);
+  std::vector<Sample> fs;
+  for (int hf = 0; hf < 2; ++hf) {
+    const SkyClassifierModel other = half[1 - hf].empty() ? *m : Train(half[1 - hf], coarse_cfg);
+    for (size_t i = 0; i < half[hf].size(); ++i)
+      AddFineSamples(*half[hf][i], other, cfg, cfg.seed * 7919u + static_cast<uint32_t>(2 * i + hf), &fs);
+  }
+  std::vector<const Sample*> pf;
+  for (const Sample& s : fs) pf.push_back(&s);
+  TrainConfig fcfg = cfg;
+  fcfg.hidden = cfg.fine_hidden;
+  m->fine = TrainMlp(pf, kSkyFineFeatureCount, fcfg);
+  m->fine_band = cfg.fine_band;
+}
+
 // Stage 1 on all training images; stage 2 (optional) on out-of-fold stage-1 maps: the training
 // images are split in two halves, each half's maps come from a stage 1 trained on the other half.
 SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainConfig& cfg) {
@@ -173,7 +231,10 @@ SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainCo
   m.threshold = cfg.threshold;
   m.smooth_kernel = cfg.smooth;
   m.work_radius = cfg.work_radius;
-  if (!cfg.stage2) return m;
+  if (!cfg.stage2) {
+    if (cfg.fine_hidden > 0) AddFineStage(data, cfg, &m);
+    return m;
+  }
   std::vector<const Labelled*> half[2];
   for (size_t i = 0; i < data.size(); ++i) half[i % 2].push_back(data[i]);
   std::vector<Sample> s2;
@@ -184,6 +245,7 @@ SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainCo
   std::vector<const Sample*> p2;
   for (const Sample& s : s2) p2.push_back(&s);
   m.stage2 = TrainMlp(p2, F2, cfg);
+  if (cfg.fine_hidden > 0) AddFineStage(data, cfg, &m);
   return m;
 }
 
@@ -196,14 +258,15 @@ std::vector<double> Evaluate(const Labelled& d, const SkyClassifierModel& m, con
   std::vector<float> prob;
   std::string err;
   std::vector<double> ious(kNumThresholds, 0.0);
-  if (!SkyProbability(v, d.region, m, &prob, &err)) {
+  if (!SkyScore(v, d.region, m, &prob, &err)) {
     std::fprintf(stderr, "sky_train: %s: %s\n", d.name.c_str(), err.c_str());
     return ious;
   }
   for (int t = 0; t < kNumThresholds; ++t) {
     Mask pred;
     pred.Reset(d.bgr.cols, d.bgr.rows);
-    for (size_t i = 0; i < prob.size(); ++i) pred.data[i] = prob[i] >= kThresholds[t] ? 255 : 0;
+    const float tl = std::log(kThresholds[t] / (1.0f - kThresholds[t]));  // SkyScore is a logit
+    for (size_t i = 0; i < prob.size(); ++i) pred.data[i] = prob[i] >= tl ? 255 : 0;
     for (size_t i = 0; i < prob.size(); ++i)
       if (!d.region.Contains(static_cast<int>(i % pred.width), static_cast<int>(i / pred.width))) pred.data[i] = 0;
     RemoveSmallSkyComponents(&pred, d.region, m.min_component);
@@ -230,7 +293,8 @@ int ThresholdIndex(float t) {
 
 void Usage(FILE* f) {
   std::fprintf(f, "usage: sky_train --images DIR --masks DIR [--out FILE] [--hidden N] [--epochs N] [--samples N]\n"
-                  "                 [--seed N] [--threshold P] [--smooth K] [--work-radius PX] [--stage2] [--no-cv] [--dump DIR]\n"
+                  "                 [--seed N] [--threshold P] [--smooth K] [--work-radius PX] [--stage2]\n"
+                  "                 [--fine-hidden N] [--fine-band L] [--fine-samples N] [--no-cv] [--dump DIR]\n"
                   "  --dump DIR  write each held-out image's error map (160 hit, 255 false sky, 60 missed sky)\n");
 }
 
@@ -263,6 +327,9 @@ int main(int argc, char** argv) {
     else if (a == "--work-radius") cfg.work_radius = std::atoi(next());
     else if (a == "--no-cv") cv_on = false;
     else if (a == "--stage2") cfg.stage2 = true;
+    else if (a == "--fine-hidden") cfg.fine_hidden = std::atoi(next());
+    else if (a == "--fine-band") cfg.fine_band = static_cast<float>(std::atof(next()));
+    else if (a == "--fine-samples") cfg.fine_samples = std::atoi(next());
     else if (a == "--dump") dump = next();
     else if (a == "--help") {
       Usage(stdout);
@@ -331,7 +398,11 @@ int main(int argc, char** argv) {
          << "; trained by tools/sky_train\n";
   report << "command: sky_train --images " << images << " --masks " << masks << " --hidden " << cfg.hidden
          << " --epochs " << cfg.epochs << " --samples " << samples << " --seed " << cfg.seed << " --threshold "
-         << cfg.threshold << " --smooth " << cfg.smooth << " --work-radius " << cfg.work_radius << (cfg.stage2 ? " --stage2" : "") << "\n";
+         << cfg.threshold << " --smooth " << cfg.smooth << " --work-radius " << cfg.work_radius << (cfg.stage2 ? " --stage2" : "");
+  if (cfg.fine_hidden > 0)
+    report << " --fine-hidden " << cfg.fine_hidden << " --fine-band " << cfg.fine_band << " --fine-samples "
+           << cfg.fine_samples;
+  report << "\n";
   const int ti = ThresholdIndex(cfg.threshold);
   if (ti < 0) {
     std::fprintf(stderr, "sky_train: --threshold must be one of 0.35 0.40 ... 0.65\n");
