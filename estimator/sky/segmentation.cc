@@ -185,7 +185,7 @@ void Segment(const ImageView& img, const ValidRegion& region, const Segmentation
       detail::SegmentKmeans(img, region, opt.work_max_side, &out->sky);
       break;
     case SegmentationMethod::kSkyClassifier:
-      if (!ClassifySky(img, region, DefaultSkyClassifier(), &out->sky, &why))
+      if (!ClassifySky(img, region, DefaultSkyClassifier(), &out->sky, &why, &ws->skyclf))
         return bad(MaskStatus::kBadInput, "skyclf: " + why);
       break;
   }

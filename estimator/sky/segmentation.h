@@ -17,6 +17,7 @@
 
 #include "estimator/sky/image.h"
 #include "estimator/sky/otsu.h"
+#include "estimator/sky/sky_classifier.h"
 #include "estimator/sky/valid_region.h"
 
 namespace skygvins::sky {
@@ -81,6 +82,7 @@ struct SegmentationResult {
 // Scratch buffers, reusable across frames (optional: pass nullptr to use temporary ones).
 struct SegmentationWorkspace {
   PaperPipelineWorkspace paper;
+  SkyClassifierWorkspace skyclf;
   std::vector<uint8_t> signature;
 };
 

@@ -58,15 +58,30 @@ float RegionPercentile(const cv::Mat& plane, const ValidRegion& region, double q
   return 1.0f;
 }
 
-cv::Mat LocalStd(const cv::Mat& grey, int k) {
-  cv::Mat m, m2, sq;
-  cv::blur(grey, m, cv::Size(k, k));
-  cv::multiply(grey, grey, sq);
-  cv::blur(sq, m2, cv::Size(k, k));
-  cv::Mat var = m2 - m.mul(m);
-  cv::max(var, 0.0, var);
-  cv::sqrt(var, var);
-  return var;
+}  // namespace
+
+// OpenCV buffers of the feature computation, kept across frames so a frame allocates nothing.
+struct SkyClassifierScratch {
+  cv::Mat bgr8, bgr, ch[3], I, sat, mx, mn, tmp, std_s, std_m, std_l, m, m2, sq, gx, gy, grad, grad_s, grad_m, bmr,
+      bmr_m, bmr_l, i_m, i_l, sat_l;
+  std::vector<uint8_t> small;
+};
+
+SkyClassifierWorkspace::SkyClassifierWorkspace() : scratch(std::make_unique<SkyClassifierScratch>()) {}
+SkyClassifierWorkspace::~SkyClassifierWorkspace() = default;
+SkyClassifierWorkspace::SkyClassifierWorkspace(SkyClassifierWorkspace&&) noexcept = default;
+SkyClassifierWorkspace& SkyClassifierWorkspace::operator=(SkyClassifierWorkspace&&) noexcept = default;
+
+namespace {
+
+void LocalStd(const cv::Mat& grey, int k, SkyClassifierScratch& S, cv::Mat* out) {
+  cv::blur(grey, S.m, cv::Size(k, k));
+  cv::multiply(grey, grey, S.sq);
+  cv::blur(S.sq, S.m2, cv::Size(k, k));
+  cv::multiply(S.m, S.m, S.sq);
+  cv::subtract(S.m2, S.sq, *out);
+  cv::max(*out, 0.0, *out);
+  cv::sqrt(*out, *out);
 }
 
 }  // namespace
@@ -74,7 +89,10 @@ cv::Mat LocalStd(const cv::Mat& grey, int k) {
 const char* SkyFeatureName(int i) { return i >= 0 && i < kSkyFeatureCount ? kFeatureNames[i] : "?"; }
 const char* SkyFineFeatureName(int i) { return i >= 0 && i < kSkyFineFeatureCount ? kFineFeatureNames[i] : "?"; }
 
-bool ComputeSkyFeatures(const ImageView& img, const ValidRegion& region, SkyFeatureImage* out, std::string* error) {
+bool ComputeSkyFeatures(const ImageView& img, const ValidRegion& region, SkyFeatureImage* out, std::string* error,
+                        SkyClassifierScratch* scratch) {
+  SkyClassifierScratch local;
+  SkyClassifierScratch& S = scratch ? *scratch : local;
   std::string why;
   if (!img.IsValid(&why) || !region.Matches(img.width, img.height) || region.Area() == 0) {
     if (error) *error = why.empty() ? "region does not match the image or is empty" : why;
@@ -83,49 +101,62 @@ bool ComputeSkyFeatures(const ImageView& img, const ValidRegion& region, SkyFeat
   const int w = img.width, h = img.height;
   const cv::Mat raw(h, w, img.format == PixelFormat::kGray8 ? CV_8UC1 : CV_8UC3, const_cast<uint8_t*>(img.data),
                     img.stride);
-  cv::Mat bgr8;
-  if (img.format == PixelFormat::kGray8) cv::cvtColor(raw, bgr8, cv::COLOR_GRAY2BGR);
-  else if (img.format == PixelFormat::kRgb8) cv::cvtColor(raw, bgr8, cv::COLOR_RGB2BGR);
-  else bgr8 = raw;
-  cv::Mat bgr;
-  bgr8.convertTo(bgr, CV_32FC3, 1.0 / 255.0);
-  cv::Mat ch[3];
-  cv::split(bgr, ch);
-  const cv::Mat &B = ch[0], &G = ch[1], &R = ch[2];
-  cv::Mat I = (B + G + R) * (1.0 / 3.0);
+  cv::Mat in = raw;
+  if (img.format == PixelFormat::kGray8) {
+    cv::cvtColor(raw, S.bgr8, cv::COLOR_GRAY2BGR);
+    in = S.bgr8;
+  } else if (img.format == PixelFormat::kRgb8) {
+    cv::cvtColor(raw, S.bgr8, cv::COLOR_RGB2BGR);
+    in = S.bgr8;
+  }
+  in.convertTo(S.bgr, CV_32FC3, 1.0 / 255.0);
+  cv::split(S.bgr, S.ch);
+  const cv::Mat &B = S.ch[0], &G = S.ch[1], &R = S.ch[2];
+  cv::add(B, G, S.I);
+  cv::add(S.I, R, S.I);
+  S.I.convertTo(S.I, -1, 1.0 / 3.0);
+  const cv::Mat& I = S.I;
   double cx, cy, rad;
   detail::RegionDisc(region, &cx, &cy, &rad);
   // Windows scale with the lens circle: 5, 17 and 49 px at the 463 px radius of the training images.
   const int ks = OddWindow(rad / 90.0), km = OddWindow(rad / 27.0), kl = OddWindow(rad / 9.5);
   const float p95 = RegionPercentile(I, region, 0.95);
   const float tb = RegionOtsu(B, region), ti = RegionOtsu(I, region);
-  cv::Mat sat;
-  {
-    cv::Mat mx = cv::max(cv::max(B, G), R), mn = cv::min(cv::min(B, G), R);
-    sat = (mx - mn) / (mx + 1e-3);
-  }
-  const cv::Mat std_s = LocalStd(I, ks), std_m = LocalStd(I, km), std_l = LocalStd(I, kl);
-  cv::Mat gx, gy, grad, grad_s, grad_m;
-  cv::Sobel(I, gx, CV_32F, 1, 0, 3);
-  cv::Sobel(I, gy, CV_32F, 0, 1, 3);
-  cv::magnitude(gx, gy, grad);
-  cv::blur(grad, grad_s, cv::Size(ks, ks));
-  cv::blur(grad, grad_m, cv::Size(km, km));
-  const cv::Mat bmr = B - R;
-  cv::Mat bmr_m, bmr_l, i_m, i_l, sat_l;
-  cv::blur(bmr, bmr_m, cv::Size(km, km));
-  cv::blur(bmr, bmr_l, cv::Size(kl, kl));
-  cv::blur(I, i_m, cv::Size(km, km));
-  cv::blur(I, i_l, cv::Size(kl, kl));
-  cv::blur(sat, sat_l, cv::Size(kl, kl));
-  const cv::Mat* planes[kSkyFeatureCount] = {&B,     &G,      &R,     nullptr, nullptr, nullptr, &sat,
-                                             &std_s, &std_m,  &std_l, &grad_s, &grad_m, nullptr, nullptr,
-                                             nullptr, &bmr_m, &bmr_l, nullptr, nullptr, &sat_l};
+  cv::max(B, G, S.mx);
+  cv::max(S.mx, R, S.mx);
+  cv::min(B, G, S.mn);
+  cv::min(S.mn, R, S.mn);
+  cv::subtract(S.mx, S.mn, S.sat);
+  cv::add(S.mx, 1e-3, S.tmp);
+  cv::divide(S.sat, S.tmp, S.sat);
+  LocalStd(I, ks, S, &S.std_s);
+  LocalStd(I, km, S, &S.std_m);
+  LocalStd(I, kl, S, &S.std_l);
+  cv::Sobel(I, S.gx, CV_32F, 1, 0, 3);
+  cv::Sobel(I, S.gy, CV_32F, 0, 1, 3);
+  cv::magnitude(S.gx, S.gy, S.grad);
+  cv::blur(S.grad, S.grad_s, cv::Size(ks, ks));
+  cv::blur(S.grad, S.grad_m, cv::Size(km, km));
+  cv::subtract(B, R, S.bmr);
+  cv::blur(S.bmr, S.bmr_m, cv::Size(km, km));
+  cv::blur(S.bmr, S.bmr_l, cv::Size(kl, kl));
+  cv::blur(I, S.i_m, cv::Size(km, km));
+  cv::blur(I, S.i_l, cv::Size(kl, kl));
+  cv::blur(S.sat, S.sat_l, cv::Size(kl, kl));
+  const cv::Mat &i_m = S.i_m, &i_l = S.i_l;
+  const cv::Mat* planes[kSkyFeatureCount] = {&B,       &G,       &R,       nullptr,  nullptr, nullptr, &S.sat,
+                                             &S.std_s, &S.std_m, &S.std_l, &S.grad_s, &S.grad_m, nullptr, nullptr,
+                                             nullptr,  &S.bmr_m, &S.bmr_l, nullptr,  nullptr, &S.sat_l};
   out->width = w;
   out->height = h;
   const size_t np = static_cast<size_t>(w) * h;
-  out->planes.reserve(static_cast<size_t>(kSkyStage2FeatureCount) * np);  // room for stage 2's context
-  out->planes.assign(static_cast<size_t>(kSkyFeatureCount) * np, 0.0f);
+  // Room for stage 2's context. Pixels outside the region are zeroed only when the size changes:
+  // they are never written and never read by the perceptrons.
+  const size_t need = static_cast<size_t>(kSkyFeatureCount) * np;
+  if (out->planes.size() != need) {
+    out->planes.reserve(static_cast<size_t>(kSkyStage2FeatureCount) * np);
+    out->planes.assign(need, 0.0f);
+  }
   const float inv_p95 = 1.0f / p95;
   for (int y = 0; y < h; ++y) {
     const RowSpan s = region.rows[static_cast<size_t>(y)];
@@ -417,51 +448,98 @@ void AppendContextFeatures(const SkyFeatureImage& f, const ValidRegion& region, 
   }
 }
 
+int SkyWorkFactor(const ValidRegion& region, int work_radius) {
+  if (work_radius <= 0 || region.Area() == 0) return 1;
+  double cx, cy, rad;
+  detail::RegionDisc(region, &cx, &cy, &rad);
+  return std::max(1, static_cast<int>(std::lround(rad / work_radius)));
+}
+
+void BoxDownsample(const uint8_t* src, int w, int h, size_t stride, int channels, int k, std::vector<uint8_t>* out) {
+  const int sw = w / k, sh = h / k, rw = sw * channels;
+  out->resize(static_cast<size_t>(sw) * sh * channels);
+  std::vector<uint32_t> acc(static_cast<size_t>(rw));
+  const uint32_t n = static_cast<uint32_t>(k) * k, half = n / 2;
+  for (int ys = 0; ys < sh; ++ys) {
+    std::fill(acc.begin(), acc.end(), 0u);
+    for (int dy = 0; dy < k; ++dy) {
+      const uint8_t* row = src + static_cast<size_t>(ys * k + dy) * stride;
+      for (int xs = 0; xs < sw; ++xs) {
+        const uint8_t* p = row + static_cast<size_t>(xs) * k * channels;
+        uint32_t* a = acc.data() + static_cast<size_t>(xs) * channels;
+        for (int dx = 0; dx < k; ++dx)
+          for (int c = 0; c < channels; ++c) a[c] += p[dx * channels + c];
+      }
+    }
+    uint8_t* o = out->data() + static_cast<size_t>(ys) * rw;
+    for (int i = 0; i < rw; ++i) o[i] = static_cast<uint8_t>((acc[static_cast<size_t>(i)] + half) / n);
+  }
+}
+
+ValidRegion DownsampleRegion(const ValidRegion& region, int k) {
+  ValidRegion r;
+  r.width = region.width / k;
+  r.height = region.height / k;
+  r.rows.resize(static_cast<size_t>(std::max(r.height, 0)));
+  for (int y = 0; y < r.height; ++y) {
+    const RowSpan f = region.rows[static_cast<size_t>(std::min(region.height - 1, y * k + k / 2))];
+    // Work pixel x is inside iff its block centre column x * k + k / 2 is in [f.begin, f.end).
+    RowSpan s;
+    s.begin = std::clamp((f.begin - k / 2 + k - 1) / k, 0, r.width);
+    s.end = std::clamp((f.end - 1 - k / 2) / k + 1, 0, r.width);
+    if (f.end <= f.begin || f.end - 1 - k / 2 < 0 || s.end < s.begin) s.end = s.begin;
+    r.rows[static_cast<size_t>(y)] = s;
+  }
+  return r;
+}
+
 bool ComputeWorkFeatures(const ImageView& img, const ValidRegion& region, int work_radius, SkyWorkImage* out,
-                         std::string* error) {
+                         std::string* error, SkyClassifierScratch* scratch) {
+  SkyClassifierScratch local;
+  SkyClassifierScratch& S = scratch ? *scratch : local;
   std::string why;
   if (!img.IsValid(&why) || !region.Matches(img.width, img.height) || region.Area() == 0) {
     if (error) *error = why.empty() ? "region does not match the image or is empty" : why;
     return false;
   }
-  double cx, cy, rad;
-  detail::RegionDisc(region, &cx, &cy, &rad);
-  const double scale = (work_radius > 0 && work_radius < rad) ? work_radius / rad : 1.0;
-  const cv::Mat raw(img.height, img.width, img.format == PixelFormat::kGray8 ? CV_8UC1 : CV_8UC3,
-                    const_cast<uint8_t*>(img.data), img.stride);
-  cv::Mat bgr;
-  if (img.format == PixelFormat::kGray8) cv::cvtColor(raw, bgr, cv::COLOR_GRAY2BGR);
-  else if (img.format == PixelFormat::kRgb8) cv::cvtColor(raw, bgr, cv::COLOR_RGB2BGR);
-  else bgr = raw;
-  cv::Mat small;
-  if (scale < 1.0) {
-    const int sw = std::max(1, static_cast<int>(std::lround(img.width * scale)));
-    const int sh = std::max(1, static_cast<int>(std::lround(img.height * scale)));
-    cv::resize(bgr, small, cv::Size(sw, sh), 0, 0, cv::INTER_AREA);
-    out->region = region.Resampled(sw, sh);
+  const int k = SkyWorkFactor(region, work_radius);
+  out->factor = k;
+  const int ch = img.channels();
+  const bool bgr = img.format == PixelFormat::kBgr8;
+  std::vector<uint8_t>& small = bgr ? out->bgr : S.small;
+  BoxDownsample(img.data, img.width, img.height, img.stride, ch, k, &small);
+  const int sw = img.width / k, sh = img.height / k;
+  out->width = sw;
+  out->height = sh;
+  out->region = k == 1 ? region : DownsampleRegion(region, k);
+  out->bgr.resize(static_cast<size_t>(sw) * sh * 3);
+  const size_t n = static_cast<size_t>(sw) * sh;
+  if (bgr) {
+  } else if (img.format == PixelFormat::kRgb8) {
+    for (size_t i = 0; i < n; ++i) {
+      out->bgr[3 * i] = small[3 * i + 2];
+      out->bgr[3 * i + 1] = small[3 * i + 1];
+      out->bgr[3 * i + 2] = small[3 * i];
+    }
   } else {
-    small = bgr.isContinuous() ? bgr : bgr.clone();
-    out->region = region;
+    for (size_t i = 0; i < n; ++i) out->bgr[3 * i] = out->bgr[3 * i + 1] = out->bgr[3 * i + 2] = small[i];
   }
-  out->width = small.cols;
-  out->height = small.rows;
-  out->bgr.assign(small.data, small.data + small.total() * 3);
-  const ImageView sv{small.cols, small.rows, PixelFormat::kBgr8, static_cast<size_t>(small.cols) * 3, out->bgr.data()};
-  if (out->region.Area() == 0) {
+  if (sw == 0 || sh == 0 || out->region.Area() == 0) {
     if (error) *error = "valid region vanishes at work scale";
     return false;
   }
-  return ComputeSkyFeatures(sv, out->region, &out->features, error);
+  const ImageView sv{sw, sh, PixelFormat::kBgr8, static_cast<size_t>(sw) * 3, out->bgr.data()};
+  return ComputeSkyFeatures(sv, out->region, &out->features, error, &S);
 }
 
 bool SkyCoarseLogit(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, SkyCoarse* c,
-                    std::string* error) {
+                    std::string* error, SkyClassifierScratch* scratch) {
   std::string why;
   if (!m.IsValid(&why)) {
     if (error) *error = "model: " + why;
     return false;
   }
-  if (!ComputeWorkFeatures(img, region, m.work_radius, &c->work, error)) return false;
+  if (!ComputeWorkFeatures(img, region, m.work_radius, &c->work, error, scratch)) return false;
   SkyWorkImage& work = c->work;
   // 95th percentile of the grey level (B+G+R)/3 inside the work region: the fine features' scale.
   {
@@ -515,11 +593,11 @@ bool SkyCoarseLogit(const ImageView& img, const ValidRegion& region, const SkyCl
 void VisitFineRows(const ImageView& img, const ValidRegion& region, const SkyCoarse& c, float band,
                    void (*fn)(const SkyFineRow&, void*), void* ctx) {
   const int W = img.width, H = img.height, w = c.work.width, h = c.work.height;
-  // Bilinear taps in the cv::resize INTER_LINEAR convention (pixel centres aligned), clamped.
-  auto taps = [](int full, int small, std::vector<int>* i0, std::vector<float>* a) {
+  // Bilinear taps with pixel centres aligned (work x = (x + 0.5) / k - 0.5), clamped at the borders.
+  const double sc = 1.0 / c.work.factor;
+  auto taps = [sc](int full, int small, std::vector<int>* i0, std::vector<float>* a) {
     i0->resize(static_cast<size_t>(full));
     a->resize(static_cast<size_t>(full));
-    const double sc = static_cast<double>(small) / full;
     for (int x = 0; x < full; ++x) {
       double u = std::clamp((x + 0.5) * sc - 0.5, 0.0, static_cast<double>(small - 1));
       int k = std::min(static_cast<int>(u), std::max(0, small - 2));
@@ -599,29 +677,32 @@ namespace {
 // Final per-row score: the coarse logit, replaced by the fine perceptron's inside the band.
 template <typename Sink>
 bool ScoreRows(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, std::string* error,
-               Sink&& sink) {
-  SkyCoarse c;
-  if (!SkyCoarseLogit(img, region, m, &c, error)) return false;
+               SkyClassifierWorkspace* ws_in, Sink&& sink) {
+  SkyClassifierWorkspace local;
+  SkyClassifierWorkspace& ws = ws_in ? *ws_in : local;
+  if (!SkyCoarseLogit(img, region, m, &ws.coarse, error, ws.scratch.get())) return false;
   struct Ctx {
     const SkyClassifierModel* m;
     Sink* sink;
-    std::vector<float> z, out, score;
-  } ctx{&m, &sink, {}, {}, std::vector<float>(static_cast<size_t>(img.width))};
+    SkyClassifierWorkspace* ws;
+  } ctx{&m, &sink, &ws};
+  ws.score.resize(static_cast<size_t>(img.width));
   const bool fine = m.fine.hidden != 0;
-  VisitFineRows(img, region, c, fine ? m.fine_band : 0.0f,
+  VisitFineRows(img, region, ws.coarse, fine ? m.fine_band : 0.0f,
                 [](const SkyFineRow& r, void* p) {
                   Ctx& x = *static_cast<Ctx*>(p);
+                  SkyClassifierWorkspace& w = *x.ws;
                   const int nx = r.x1 - r.x0;
-                  std::copy(r.coarse, r.coarse + nx, x.score.begin());
+                  std::copy(r.coarse, r.coarse + nx, w.score.begin());
                   if (r.n > 0) {
-                    x.z.assign(r.feats, r.feats + static_cast<size_t>(kSkyFineFeatureCount) * r.n);
-                    x.out.resize(static_cast<size_t>(r.n));
-                    MlpLogits(x.m->fine, x.z.data(), r.n, x.out.data());
+                    w.z.assign(r.feats, r.feats + static_cast<size_t>(kSkyFineFeatureCount) * r.n);
+                    w.out.resize(static_cast<size_t>(r.n));
+                    MlpLogits(x.m->fine, w.z.data(), r.n, w.out.data());
                     for (int i = 0; i < r.n; ++i)
-                      x.score[static_cast<size_t>(r.cols[i] - r.x0)] =
-                          std::clamp(x.out[static_cast<size_t>(i)], -kSkyLogitClamp, kSkyLogitClamp);
+                      w.score[static_cast<size_t>(r.cols[i] - r.x0)] =
+                          std::clamp(w.out[static_cast<size_t>(i)], -kSkyLogitClamp, kSkyLogitClamp);
                   }
-                  (*x.sink)(r.y, r.x0, r.x1, x.score.data());
+                  (*x.sink)(r.y, r.x0, r.x1, w.score.data());
                 },
                 &ctx);
   return true;
@@ -632,7 +713,7 @@ bool ScoreRows(const ImageView& img, const ValidRegion& region, const SkyClassif
 bool SkyScore(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, std::vector<float>* score,
               std::string* error) {
   score->assign(static_cast<size_t>(std::max(0, img.width)) * std::max(0, img.height), -kSkyLogitClamp);
-  return ScoreRows(img, region, m, error, [&](int y, int x0, int x1, const float* v) {
+  return ScoreRows(img, region, m, error, nullptr, [&](int y, int x0, int x1, const float* v) {
     std::copy(v, v + (x1 - x0), score->data() + static_cast<size_t>(y) * img.width + x0);
   });
 }
@@ -653,18 +734,28 @@ void RemoveSmallSkyComponents(Mask* mask, const ValidRegion& region, double min_
 }
 
 bool ClassifySky(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, Mask* out,
-                 std::string* error) {
+                 std::string* error, SkyClassifierWorkspace* ws) {
   const float t = std::clamp(m.threshold, 1e-6f, 1.0f - 1e-6f);
   const float tl = std::log(t / (1.0f - t));
-  Mask mask;
-  mask.Reset(std::max(0, img.width), std::max(0, img.height));
-  if (!ScoreRows(img, region, m, error, [&](int y, int x0, int x1, const float* v) {
-        uint8_t* o = mask.row(y);
+  std::string why;
+  if (!img.IsValid(&why) || !region.Matches(img.width, img.height)) {
+    if (error) *error = why.empty() ? "region does not match the image" : why;
+    return false;
+  }
+  // Only the region is written below: clear the rest (a reused mask keeps its buffer).
+  if (out->width != img.width || out->height != img.height) out->Reset(img.width, img.height);
+  for (int y = 0; y < img.height; ++y) {
+    const RowSpan s = region.rows[static_cast<size_t>(y)];
+    uint8_t* o = out->row(y);
+    std::fill(o, o + s.begin, uint8_t{0});
+    std::fill(o + s.end, o + img.width, uint8_t{0});
+  }
+  if (!ScoreRows(img, region, m, error, ws, [&](int y, int x0, int x1, const float* v) {
+        uint8_t* o = out->row(y);
         for (int x = x0; x < x1; ++x) o[x] = v[x - x0] >= tl ? 255 : 0;
       }))
     return false;
-  RemoveSmallSkyComponents(&mask, region, m.min_component);
-  *out = std::move(mask);
+  RemoveSmallSkyComponents(out, region, m.min_component);
   return true;
 }
 

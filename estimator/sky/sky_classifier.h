@@ -11,6 +11,7 @@
 // Trained offline by tools/sky_train on ../shared/data/sky_fisheye_masks with leave-one-image-out
 // validation; the parameters are estimator/sky/trained/skyclf.txt, compiled in as the default model.
 #include <iosfwd>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,11 @@ struct SkyFeatureImage {
   const float* plane(int f) const { return planes.data() + static_cast<size_t>(f) * width * height; }
 };
 
-bool ComputeSkyFeatures(const ImageView& img, const ValidRegion& region, SkyFeatureImage* out, std::string* error);
+// Reusable OpenCV buffers of the feature computation (opaque; defined in sky_classifier.cc).
+struct SkyClassifierScratch;
+
+bool ComputeSkyFeatures(const ImageView& img, const ValidRegion& region, SkyFeatureImage* out, std::string* error,
+                        SkyClassifierScratch* scratch = nullptr);
 
 // One-hidden-layer ReLU perceptron with a logistic output, inputs standardised.
 struct SkyMlp {
@@ -76,16 +81,29 @@ void WriteSkyClassifier(const SkyClassifierModel& m, std::ostream& out, const st
 // The trained model shipped in the repo (parsed once from the compiled-in text; immutable).
 const SkyClassifierModel& DefaultSkyClassifier();
 
-// The image and region resampled (INTER_AREA) so that the region's radius is work_radius (no-op when
-// work_radius is 0 or not smaller), and its features. The trainer samples these.
+// The work scale: an integer factor k = max(1, round(radius / work_radius)) (1 when work_radius is
+// 0), so a work pixel is the mean of a k x k block (work size floor(W / k) x floor(H / k)) and full
+// pixel x maps to work coordinate (x + 0.5) / k - 0.5. An integer factor keeps resampling exact and
+// cheap (OpenCV's INTER_AREA at non-integer ratios cost more than the whole classifier).
+int SkyWorkFactor(const ValidRegion& region, int work_radius);
+
+// k x k block means of an 8-bit image with `channels` interleaved channels (floor(w/k) x floor(h/k)),
+// rounded to nearest; the work image of the classifier and of the trainer's labels.
+void BoxDownsample(const uint8_t* src, int w, int h, size_t stride, int channels, int k, std::vector<uint8_t>* out);
+
+// The work-scale region: a work pixel is inside iff its block centre is inside the full region.
+ValidRegion DownsampleRegion(const ValidRegion& region, int k);
+
+// The image and region at the work scale, and its features. The trainer samples these.
 struct SkyWorkImage {
   std::vector<uint8_t> bgr;  // packed BGR, width * 3 bytes per row
   int width = 0, height = 0;
+  int factor = 1;            // full pixels per work pixel along each axis
   ValidRegion region;
   SkyFeatureImage features;
 };
 bool ComputeWorkFeatures(const ImageView& img, const ValidRegion& region, int work_radius, SkyWorkImage* out,
-                         std::string* error);
+                         std::string* error, SkyClassifierScratch* scratch = nullptr);
 
 // P(sky) of one perceptron per pixel (0 outside the region); f has mlp.inputs planes.
 void PredictMlp(const SkyFeatureImage& f, const ValidRegion& region, const SkyMlp& mlp, std::vector<float>* prob);
@@ -104,7 +122,19 @@ struct SkyCoarse {
   float p95 = 1.0f;
 };
 bool SkyCoarseLogit(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, SkyCoarse* out,
-                    std::string* error);
+                    std::string* error, SkyClassifierScratch* scratch = nullptr);
+
+// Everything one classification needs, reusable across frames (a frame then allocates nothing
+// once the sizes are stable). Not shared between threads.
+struct SkyClassifierWorkspace {
+  SkyClassifierWorkspace();
+  ~SkyClassifierWorkspace();
+  SkyClassifierWorkspace(SkyClassifierWorkspace&&) noexcept;
+  SkyClassifierWorkspace& operator=(SkyClassifierWorkspace&&) noexcept;
+  std::unique_ptr<SkyClassifierScratch> scratch;
+  SkyCoarse coarse;
+  std::vector<float> z, out, score;
+};
 
 // Visits the region's full-resolution pixels row by row. For each row y the callback gets the
 // column span [x0, x1) and the coarse logit upsampled bilinearly (cv::resize INTER_LINEAR
@@ -133,6 +163,6 @@ void RemoveSmallSkyComponents(Mask* mask, const ValidRegion& region, double min_
 
 // SkyScore -> threshold -> RemoveSmallSkyComponents, into *out (255 = sky inside region).
 bool ClassifySky(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, Mask* out,
-                 std::string* error);
+                 std::string* error, SkyClassifierWorkspace* ws = nullptr);
 
 }  // namespace skygvins::sky

@@ -84,66 +84,71 @@ SkyMlp TrainMlp(const std::vector<const Sample*>& all, int F, const TrainConfig&
   const int H = cfg.hidden;
   std::mt19937 rng(cfg.seed);
   std::normal_distribution<double> nd(0.0, 1.0);
-  std::vector<double> w1(static_cast<size_t>(H) * F), b1(H, 0.0), w2(H), b2(1, 0.0);
-  for (double& w : w1) w = nd(rng) * std::sqrt(2.0 / F);  // He initialisation for ReLU
-  for (double& w : w2) w = nd(rng) * std::sqrt(1.0 / H);
-  std::vector<std::vector<double>*> params = {&w1, &b1, &w2, &b2};
-  std::vector<std::vector<double>> g(4), mo(4), ve(4);
-  for (size_t i = 0; i < 4; ++i) {
-    g[i].assign(params[i]->size(), 0.0);
-    mo[i].assign(params[i]->size(), 0.0);
-    ve[i].assign(params[i]->size(), 0.0);
-  }
+  // Parameters in one block: w1 (H x F, row-major), b1 (H), w2 (H), b2 (1). Float arithmetic,
+  // laid out so the inner loops vectorise without reassociation (deterministic for one binary).
+  const size_t nw1 = static_cast<size_t>(H) * F, np = nw1 + 2 * static_cast<size_t>(H) + 1;
+  std::vector<float> par(np, 0.0f), grad(np), mo(np, 0.0f), ve(np, 0.0f), w1t(nw1);
+  float *w1 = par.data(), *b1 = w1 + nw1, *w2 = b1 + H, *b2 = w2 + H;
+  for (size_t i = 0; i < nw1; ++i) w1[i] = static_cast<float>(nd(rng) * std::sqrt(2.0 / F));  // He init (ReLU)
+  for (int j = 0; j < H; ++j) w2[j] = static_cast<float>(nd(rng) * std::sqrt(1.0 / H));
+  float *g1 = grad.data(), *gb1 = g1 + nw1, *g2 = gb1 + H, *gb2 = g2 + H;
   const double b1a = 0.9, b2a = 0.999, eps = 1e-8;  // Adam (Kingma & Ba 2015) defaults
   long step = 0;
   std::vector<size_t> order(all.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::vector<double> z(F), a(H), h(H);
+  std::vector<float> z(F), a(H), hh(H);
   for (int ep = 0; ep < cfg.epochs; ++ep) {
     std::shuffle(order.begin(), order.end(), rng);
     const double lr = cfg.lr * (ep < cfg.epochs - 2 ? 1.0 : 0.3);  // anneal for the last epochs
     for (size_t start = 0; start < order.size(); start += cfg.batch) {
       const size_t end = std::min(order.size(), start + cfg.batch);
-      for (auto& gi : g) std::fill(gi.begin(), gi.end(), 0.0);
+      std::fill(grad.begin(), grad.end(), 0.0f);
+      for (int j = 0; j < H; ++j)
+        for (int k = 0; k < F; ++k) w1t[static_cast<size_t>(k) * H + j] = w1[static_cast<size_t>(j) * F + k];
       for (size_t bi = start; bi < end; ++bi) {
         const Sample& s = *all[order[bi]];
         for (int k = 0; k < F; ++k) z[k] = (s.x[k] - m.mean[k]) * m.inv_std[k];
-        double out = b2[0];
-        for (int j = 0; j < H; ++j) {
-          double acc = b1[j];
-          for (int k = 0; k < F; ++k) acc += w1[j * F + k] * z[k];
-          a[j] = acc;
-          h[j] = acc > 0 ? acc : 0;
-          out += w2[j] * h[j];
+        for (int j = 0; j < H; ++j) a[j] = b1[j];
+        for (int k = 0; k < F; ++k) {
+          const float zk = z[k];
+          const float* wk = w1t.data() + static_cast<size_t>(k) * H;
+          for (int j = 0; j < H; ++j) a[j] += wk[j] * zk;
         }
-        const double d = 1.0 / (1.0 + std::exp(-out)) - s.y;  // d(cross-entropy)/d(out)
-        g[3][0] += d;
+        float out = *b2;
         for (int j = 0; j < H; ++j) {
-          g[2][j] += d * h[j];
-          if (a[j] > 0) {
-            const double dj = d * w2[j];
-            g[1][j] += dj;
-            for (int k = 0; k < F; ++k) g[0][j * F + k] += dj * z[k];
+          hh[j] = a[j] > 0.0f ? a[j] : 0.0f;
+          out += w2[j] * hh[j];
+        }
+        const float d = 1.0f / (1.0f + std::exp(-out)) - s.y;  // d(cross-entropy)/d(out)
+        *gb2 += d;
+        for (int j = 0; j < H; ++j) {
+          g2[j] += d * hh[j];
+          if (a[j] > 0.0f) {
+            const float dj = d * w2[j];
+            gb1[j] += dj;
+            float* gj = g1 + static_cast<size_t>(j) * F;
+            for (int k = 0; k < F; ++k) gj[k] += dj * z[k];
           }
         }
       }
       ++step;
       const double nb = static_cast<double>(end - start);
-      for (size_t i = 0; i < 4; ++i)
-        for (size_t k = 0; k < params[i]->size(); ++k) {
-          double gr = g[i][k] / nb;
-          if (i == 0 || i == 2) gr += cfg.weight_decay * (*params[i])[k];
-          mo[i][k] = b1a * mo[i][k] + (1 - b1a) * gr;
-          ve[i][k] = b2a * ve[i][k] + (1 - b2a) * gr * gr;
-          const double mh = mo[i][k] / (1 - std::pow(b1a, step)), vh = ve[i][k] / (1 - std::pow(b2a, step));
-          (*params[i])[k] -= lr * mh / (std::sqrt(vh) + eps);
-        }
+      const double c1 = 1.0 / (1.0 - std::pow(b1a, static_cast<double>(step)));
+      const double c2 = 1.0 / (1.0 - std::pow(b2a, static_cast<double>(step)));
+      for (size_t k = 0; k < np; ++k) {
+        double gr = grad[k] / nb;
+        const bool is_weight = k < nw1 || (k >= nw1 + H && k < nw1 + 2 * static_cast<size_t>(H));
+        if (is_weight) gr += cfg.weight_decay * par[k];
+        mo[k] = static_cast<float>(b1a * mo[k] + (1 - b1a) * gr);
+        ve[k] = static_cast<float>(b2a * ve[k] + (1 - b2a) * gr * gr);
+        par[k] -= static_cast<float>(lr * (mo[k] * c1) / (std::sqrt(ve[k] * c2) + eps));
+      }
     }
   }
-  m.w1.assign(w1.begin(), w1.end());
-  m.b1.assign(b1.begin(), b1.end());
-  m.w2.assign(w2.begin(), w2.end());
-  m.b2 = static_cast<float>(b2[0]);
+  m.w1.assign(w1, w1 + nw1);
+  m.b1.assign(b1, b1 + H);
+  m.w2.assign(w2, w2 + H);
+  m.b2 = *b2;
   return m;
 }
 
@@ -291,10 +296,15 @@ int ThresholdIndex(float t) {
   return -1;
 }
 
+constexpr int kNoDataExit = 77;  // the CTest SKIP_RETURN_CODE of the leave-one-image-out test
+
 void Usage(FILE* f) {
   std::fprintf(f, "usage: sky_train --images DIR --masks DIR [--out FILE] [--hidden N] [--epochs N] [--samples N]\n"
                   "                 [--seed N] [--threshold P] [--smooth K] [--work-radius PX] [--stage2]\n"
                   "                 [--fine-hidden N] [--fine-band L] [--fine-samples N] [--no-cv] [--dump DIR]\n"
+                  "                 [--min-loo IOU] [--compare FILE]\n"
+                  "  --min-loo IOU  exit 1 if the leave-one-image-out mean IoU is below IOU\n"
+                  "  --compare FILE exit 1 unless the model written to --out equals FILE byte for byte\n"
                   "  --dump DIR  write each held-out image's error map (160 hit, 255 false sky, 60 missed sky)\n");
 }
 
@@ -305,6 +315,8 @@ int main(int argc, char** argv) {
   TrainConfig cfg;
   int samples = 30000;
   bool cv_on = true;
+  double min_loo = -1.0;  // --min-loo: exit 1 if the leave-one-image-out mean IoU is lower
+  std::string compare;    // --compare: exit 1 unless the written model equals this file byte for byte
   std::string dump;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -326,6 +338,8 @@ int main(int argc, char** argv) {
     else if (a == "--smooth") cfg.smooth = std::atoi(next());
     else if (a == "--work-radius") cfg.work_radius = std::atoi(next());
     else if (a == "--no-cv") cv_on = false;
+    else if (a == "--min-loo") min_loo = std::atof(next());
+    else if (a == "--compare") compare = next();
     else if (a == "--stage2") cfg.stage2 = true;
     else if (a == "--fine-hidden") cfg.fine_hidden = std::atoi(next());
     else if (a == "--fine-band") cfg.fine_band = static_cast<float>(std::atof(next()));
@@ -343,6 +357,10 @@ int main(int argc, char** argv) {
   if (images.empty() || masks.empty()) {
     Usage(stderr);
     return 2;
+  }
+  if (!fs::is_directory(images) || !fs::is_directory(masks)) {
+    std::fprintf(stderr, "sky_train: no labelled data: %s or %s is not a directory\n", images.c_str(), masks.c_str());
+    return kNoDataExit;
   }
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(images)) {
@@ -374,8 +392,9 @@ int main(int argc, char** argv) {
       return 1;
     }
     // Labels at the work scale: the share of sky in each work pixel's footprint, >= 0.5.
-    cv::Mat small_mask = mk;
-    if (work.width != mk.cols) cv::resize(mk, small_mask, cv::Size(work.width, work.height), 0, 0, cv::INTER_AREA);
+    std::vector<uint8_t> small_bytes;
+    BoxDownsample(mk.data, mk.cols, mk.rows, mk.step[0], 1, work.factor, &small_bytes);
+    const cv::Mat small_mask(work.height, work.width, CV_8UC1, small_bytes.data());
     const SkyFeatureImage& fi = work.features;
     std::uniform_int_distribution<int> ux(0, work.width - 1), uy(0, work.height - 1);
     const int want = std::min<long>(samples, static_cast<long>(work.region.Area()));
@@ -408,6 +427,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sky_train: --threshold must be one of 0.35 0.40 ... 0.65\n");
     return 2;
   }
+  double loo_mean = -1.0;
   if (cv_on) {
     std::vector<double> sum(kNumThresholds, 0.0);
     report << "leave-one-image-out IoU (inside the inscribed circle, threshold " << cfg.threshold << "):";
@@ -428,6 +448,7 @@ int main(int argc, char** argv) {
     std::snprintf(buf, sizeof(buf), "\nleave-one-image-out mean IoU %.4f over %zu images", sum[ti] / data.size(),
                   data.size());
     report << buf << "\nLOIO mean IoU by threshold:";
+    loo_mean = sum[ti] / data.size();
     std::printf("LOIO mean IoU %.4f\nLOIO mean IoU by threshold:", sum[ti] / data.size());
     for (int t = 0; t < kNumThresholds; ++t) {
       std::snprintf(buf, sizeof(buf), " %.2f:%.4f", kThresholds[t], sum[t] / data.size());
@@ -441,7 +462,15 @@ int main(int argc, char** argv) {
   for (const auto& d : data) all.push_back(&d);
   const SkyClassifierModel m = Train(all, cfg);
   double train_sum = 0;
-  for (const auto& d : data) train_sum += Evaluate(d, m)[ti];
+  std::string train_each = "training-set IoU (the shipped model's own predictions; tests/estimator/sky checks the C++ inference reproduces them):";
+  for (const auto& d : data) {
+    const double iou = Evaluate(d, m)[ti];
+    train_sum += iou;
+    char b[64];
+    std::snprintf(b, sizeof(b), " %s=%.6f", d.name.substr(0, 6).c_str(), iou);
+    train_each += b;
+  }
+  report << train_each << "\n";
   std::printf("training-set mean IoU %.4f (optimistic; see LOIO above)\n", train_sum / data.size());
   if (!out.empty()) {
     std::ofstream os(out);
@@ -452,7 +481,40 @@ int main(int argc, char** argv) {
     char buf[96];
     std::snprintf(buf, sizeof(buf), "training-set mean IoU %.4f (optimistic)", train_sum / data.size());
     WriteSkyClassifier(m, os, report.str() + buf);
+    os.close();
     std::printf("wrote %s\n", out.c_str());
   }
-  return 0;
+  int rc = 0;
+  if (!compare.empty()) {
+    auto slurp = [](const std::string& p, std::vector<std::string>* lines) {
+      std::ifstream in(p);
+      std::string l;
+      while (std::getline(in, l)) lines->push_back(l);
+      return static_cast<bool>(in.eof());
+    };
+    std::vector<std::string> a, b;
+    if (out.empty() || !slurp(out, &a) || !slurp(compare, &b)) {
+      std::fprintf(stderr, "sky_train: --compare needs --out and two readable files (%s, %s)\n", out.c_str(),
+                   compare.c_str());
+      return 1;
+    }
+    for (size_t i = 0; i < std::max(a.size(), b.size()); ++i)
+      if (i >= a.size() || i >= b.size() || a[i] != b[i]) {
+        std::fprintf(stderr, "sky_train: regenerated model %s differs from %s at line %zu: retrain and commit it\n",
+                     out.c_str(), compare.c_str(), i + 1);
+        rc = 1;
+        break;
+      }
+    if (rc == 0) std::printf("regenerated model equals %s\n", compare.c_str());
+  }
+  if (min_loo >= 0.0) {
+    if (!cv_on || loo_mean < min_loo) {
+      std::fprintf(stderr, "sky_train: leave-one-image-out mean IoU %.4f is below the required %.4f\n", loo_mean,
+                   min_loo);
+      rc = 1;
+    } else {
+      std::printf("leave-one-image-out mean IoU %.4f >= %.4f\n", loo_mean, min_loo);
+    }
+  }
+  return rc;
 }
