@@ -3,7 +3,8 @@
 //                           degenerate-image checks, then back-projection of 40 satellites
 //   BM_PaperPipelineOpenCV  the same steps from OpenCV calls (cvtColor, blur, threshold OTSU,
 //                           bitwise_and), then the same back-projection
-//   BM_BestMethod           our skyclf classifier (features, MLP, smoothing) + back-projection
+//   BM_BestMethod           our skyclf cascade (1/4-scale features and two perceptrons, full-resolution
+//                           refinement in the uncertain band) with the degenerate checks, + back-projection
 // Single core: OpenCV is limited to one thread. Compare the two pipelines as a ratio in one run:
 //   build/bench/sky/sky_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <cmath>

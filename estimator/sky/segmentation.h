@@ -7,8 +7,10 @@
 //   grabcut      GrabCut seeded from fixed regions (centre disc = sky, rim ring = not sky), as the paper
 //   svm          SVM on colour, trained per image on the same fixed seed regions, as the paper
 //   kmeans       k-means (k = 2) on colour; the brighter cluster is sky
-//   skyclf       ours: a small per-pixel classifier on colour/texture features (trained offline on
-//                ../shared/data/sky_fisheye_masks, parameters in estimator/sky/trained/); alias "best"
+//   skyclf       ours: a coarse-to-fine cascade of small per-pixel perceptrons (colour/texture features
+//                at 1/4 scale with auto-context, then a full-resolution stage where the coarse map is
+//                uncertain; trained offline on ../shared/data/sky_fisheye_masks, parameters in
+//                estimator/sky/trained/, see sky_classifier.h); alias "best"
 // The core has no globals: frozen-frame detection keeps its state in a caller-owned FrameHistory.
 #include <optional>
 #include <string>

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <istream>
 #include <limits>
 #include <ostream>
@@ -367,32 +368,66 @@ const SkyClassifierModel& DefaultSkyClassifier() {
   return model;
 }
 
+namespace {
+
+// The perceptron's hot loop, compiled for AVX-512, AVX2 and the baseline and picked at load time
+// (GCC target_clones). Pixels go in tiles of 32 whose hidden accumulators stay in registers; every
+// pixel's arithmetic is the same sequence in both versions and in the tail (no FMA contraction in
+// ISO C++ mode), so the logits are bit-identical whichever runs.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void MlpTiles(const float* w1, const float* b1, const float* w2,
+                                                                 float b2, int F, int H, const float* z, int n,
+                                                                 float* out) {
+  // GCC vector extensions: 16 lanes (one AVX-512 register, two AVX ones, four SSE ones).
+  typedef float V16 __attribute__((vector_size(64)));
+  auto load = [](const float* p) {
+    V16 v;
+    std::memcpy(&v, p, sizeof(v));
+    return v;
+  };
+  const V16 zero = {};
+  int x0 = 0;
+  for (; x0 + 32 <= n; x0 += 32) {
+    V16 o0 = zero + b2, o1 = o0;
+    for (int j = 0; j < H; ++j) {
+      const float* wj = w1 + static_cast<size_t>(j) * F;
+      V16 a0 = zero + b1[j], a1 = a0;
+      for (int k = 0; k < F; ++k) {
+        const float* zk = z + static_cast<size_t>(k) * n + x0;
+        const V16 wk = zero + wj[k];
+        a0 += wk * load(zk);
+        a1 += wk * load(zk + 16);
+      }
+      const V16 v = zero + w2[j];
+      a0 = a0 < zero ? zero : a0;  // ReLU, as std::max(a, 0.0f) below
+      a1 = a1 < zero ? zero : a1;
+      o0 += v * a0;
+      o1 += v * a1;
+    }
+    std::memcpy(out + x0, &o0, sizeof(o0));
+    std::memcpy(out + x0 + 16, &o1, sizeof(o1));
+  }
+  for (int x = x0; x < n; ++x) {
+    float o = b2;
+    for (int j = 0; j < H; ++j) {
+      const float* wj = w1 + static_cast<size_t>(j) * F;
+      float a = b1[j];
+      for (int k = 0; k < F; ++k) a += wj[k] * z[static_cast<size_t>(k) * n + x];
+      o += w2[j] * std::max(a, 0.0f);
+    }
+    out[x] = o;
+  }
+}
+
+}  // namespace
+
 void MlpLogits(const SkyMlp& m, float* z, int n, float* out) {
-  const int F = m.inputs, H = m.hidden;
+  const int F = m.inputs;
   for (int k = 0; k < F; ++k) {
     float* zk = z + static_cast<size_t>(k) * n;
     const float mu = m.mean[static_cast<size_t>(k)], is = m.inv_std[static_cast<size_t>(k)];
     for (int x = 0; x < n; ++x) zk[x] = (zk[x] - mu) * is;
   }
-  std::fill(out, out + n, m.b2);
-  // Hidden units in blocks over the columns so the accumulator stays in L1.
-  constexpr int kBlock = 512;
-  float acc[kBlock];
-  for (int x0 = 0; x0 < n; x0 += kBlock) {
-    const int nb = std::min(kBlock, n - x0);
-    for (int j = 0; j < H; ++j) {
-      const float* wj = m.w1.data() + static_cast<size_t>(j) * F;
-      std::fill(acc, acc + nb, m.b1[static_cast<size_t>(j)]);
-      for (int k = 0; k < F; ++k) {
-        const float wk = wj[k];
-        const float* zk = z + static_cast<size_t>(k) * n + x0;
-        for (int x = 0; x < nb; ++x) acc[x] += wk * zk[x];
-      }
-      const float v = m.w2[static_cast<size_t>(j)];
-      float* o = out + x0;
-      for (int x = 0; x < nb; ++x) o[x] += v * std::max(acc[x], 0.0f);  // ReLU
-    }
-  }
+  MlpTiles(m.w1.data(), m.b1.data(), m.w2.data(), m.b2, F, m.hidden, z, n, out);
 }
 
 namespace {
@@ -456,23 +491,26 @@ int SkyWorkFactor(const ValidRegion& region, int work_radius) {
 }
 
 void BoxDownsample(const uint8_t* src, int w, int h, size_t stride, int channels, int k, std::vector<uint8_t>* out) {
-  const int sw = w / k, sh = h / k, rw = sw * channels;
+  const int sw = w / k, sh = h / k, rw = sw * channels, used = sw * k * channels;
   out->resize(static_cast<size_t>(sw) * sh * channels);
-  std::vector<uint32_t> acc(static_cast<size_t>(rw));
+  std::vector<uint32_t> col(static_cast<size_t>(used));
   const uint32_t n = static_cast<uint32_t>(k) * k, half = n / 2;
   for (int ys = 0; ys < sh; ++ys) {
-    std::fill(acc.begin(), acc.end(), 0u);
-    for (int dy = 0; dy < k; ++dy) {
-      const uint8_t* row = src + static_cast<size_t>(ys * k + dy) * stride;
-      for (int xs = 0; xs < sw; ++xs) {
-        const uint8_t* p = row + static_cast<size_t>(xs) * k * channels;
-        uint32_t* a = acc.data() + static_cast<size_t>(xs) * channels;
-        for (int dx = 0; dx < k; ++dx)
-          for (int c = 0; c < channels; ++c) a[c] += p[dx * channels + c];
-      }
+    // Vertical sums of the k rows (contiguous, vectorised), then horizontal sums of k columns.
+    const uint8_t* r0 = src + static_cast<size_t>(ys) * k * stride;
+    for (int i = 0; i < used; ++i) col[static_cast<size_t>(i)] = r0[i];
+    for (int dy = 1; dy < k; ++dy) {
+      const uint8_t* row = r0 + static_cast<size_t>(dy) * stride;
+      for (int i = 0; i < used; ++i) col[static_cast<size_t>(i)] += row[i];
     }
     uint8_t* o = out->data() + static_cast<size_t>(ys) * rw;
-    for (int i = 0; i < rw; ++i) o[i] = static_cast<uint8_t>((acc[static_cast<size_t>(i)] + half) / n);
+    for (int xs = 0; xs < sw; ++xs)
+      for (int c = 0; c < channels; ++c) {
+        const uint32_t* p = col.data() + static_cast<size_t>(xs) * k * channels + c;
+        uint32_t acc = 0;
+        for (int dx = 0; dx < k; ++dx) acc += p[dx * channels];
+        o[xs * channels + c] = static_cast<uint8_t>((acc + half) / n);
+      }
   }
 }
 
@@ -611,6 +649,7 @@ void VisitFineRows(const ImageView& img, const ValidRegion& region, const SkyCoa
   taps(H, h, &ty0, &ay);
   const int dx1 = w > 1 ? 1 : 0;
   std::vector<float> coarse(static_cast<size_t>(W)), feats(static_cast<size_t>(kSkyFineFeatureCount) * W);
+  std::vector<float> lv(static_cast<size_t>(w)), cv3(static_cast<size_t>(w) * 3);
   std::vector<int> cols(static_cast<size_t>(W));
   const int ch = img.channels();
   const int ob = img.format == PixelFormat::kRgb8 ? 2 : 0, og = ch == 3 ? 1 : 0,
@@ -622,22 +661,27 @@ void VisitFineRows(const ImageView& img, const ValidRegion& region, const SkyCoa
     if (s.end <= s.begin) continue;
     const int y0 = ty0[static_cast<size_t>(y)], y1 = std::min(y0 + 1, h - 1);
     const float b = ay[static_cast<size_t>(y)];
+    // Vertical interpolation once per work column, then horizontal per pixel.
+    const int k_lo = tx0[static_cast<size_t>(s.begin)], k_hi = tx0[static_cast<size_t>(s.end - 1)] + dx1;
     const float* l0 = c.logit.data() + static_cast<size_t>(y0) * w;
     const float* l1 = c.logit.data() + static_cast<size_t>(y1) * w;
+    for (int k = k_lo; k <= k_hi; ++k) lv[static_cast<size_t>(k)] = l0[k] + b * (l1[k] - l0[k]);
     const int nx = s.end - s.begin;
     int n = 0;
     for (int x = s.begin; x < s.end; ++x) {
       const int k = tx0[static_cast<size_t>(x)];
       const float a = ax[static_cast<size_t>(x)];
-      const float top = l0[k] + a * (l0[k + dx1] - l0[k]), bot = l1[k] + a * (l1[k + dx1] - l1[k]);
-      const float v = top + b * (bot - top);
+      const float v = lv[static_cast<size_t>(k)] + a * (lv[static_cast<size_t>(k + dx1)] - lv[static_cast<size_t>(k)]);
       coarse[static_cast<size_t>(x - s.begin)] = v;
-      if (std::abs(v) < band) cols[static_cast<size_t>(n++)] = x;
+      cols[static_cast<size_t>(n)] = x;
+      n += std::abs(v) < band ? 1 : 0;
     }
     if (n > 0) {
       const uint8_t* px = img.row(y);
       const uint8_t* c0 = c.work.bgr.data() + static_cast<size_t>(y0) * w * 3;
       const uint8_t* c1 = c.work.bgr.data() + static_cast<size_t>(y1) * w * 3;
+      for (int i = 3 * k_lo; i < 3 * (k_hi + 1); ++i)
+        cv3[static_cast<size_t>(i)] = (c0[i] + b * (c1[i] - c0[i])) * inv255;
       float* f = feats.data();
       for (int i = 0; i < n; ++i) {
         const int x = cols[static_cast<size_t>(i)];
@@ -645,19 +689,15 @@ void VisitFineRows(const ImageView& img, const ValidRegion& region, const SkyCoa
         const float pb = p[ob] * inv255, pg = p[og] * inv255, pr = p[orr] * inv255;
         const int k = tx0[static_cast<size_t>(x)];
         const float a = ax[static_cast<size_t>(x)];
-        float local[3];
-        for (int q = 0; q < 3; ++q) {
-          const float t0 = c0[3 * k + q] + a * (c0[3 * (k + dx1) + q] - c0[3 * k + q]);
-          const float t1 = c1[3 * k + q] + a * (c1[3 * (k + dx1) + q] - c1[3 * k + q]);
-          local[q] = (t0 + b * (t1 - t0)) * inv255;
-        }
+        const float* q0 = cv3.data() + 3 * static_cast<size_t>(k);
+        const float* q1 = cv3.data() + 3 * static_cast<size_t>(k + dx1);
         f[0 * n + i] = coarse[static_cast<size_t>(x - s.begin)];
         f[1 * n + i] = pb * inv_p95;
         f[2 * n + i] = pg * inv_p95;
         f[3 * n + i] = pr * inv_p95;
-        f[4 * n + i] = (pb - local[0]) * inv_p95;
-        f[5 * n + i] = (pg - local[1]) * inv_p95;
-        f[6 * n + i] = (pr - local[2]) * inv_p95;
+        f[4 * n + i] = (pb - (q0[0] + a * (q1[0] - q0[0]))) * inv_p95;
+        f[5 * n + i] = (pg - (q0[1] + a * (q1[1] - q0[1]))) * inv_p95;
+        f[6 * n + i] = (pr - (q0[2] + a * (q1[2] - q0[2]))) * inv_p95;
         f[7 * n + i] = pb - pr;
       }
     }
@@ -695,9 +735,8 @@ bool ScoreRows(const ImageView& img, const ValidRegion& region, const SkyClassif
                   const int nx = r.x1 - r.x0;
                   std::copy(r.coarse, r.coarse + nx, w.score.begin());
                   if (r.n > 0) {
-                    w.z.assign(r.feats, r.feats + static_cast<size_t>(kSkyFineFeatureCount) * r.n);
                     w.out.resize(static_cast<size_t>(r.n));
-                    MlpLogits(x.m->fine, w.z.data(), r.n, w.out.data());
+                    MlpLogits(x.m->fine, r.feats, r.n, w.out.data());  // standardises r.feats in place
                     for (int i = 0; i < r.n; ++i)
                       w.score[static_cast<size_t>(r.cols[i] - r.x0)] =
                           std::clamp(w.out[static_cast<size_t>(i)], -kSkyLogitClamp, kSkyLogitClamp);

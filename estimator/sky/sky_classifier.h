@@ -133,7 +133,7 @@ struct SkyClassifierWorkspace {
   SkyClassifierWorkspace& operator=(SkyClassifierWorkspace&&) noexcept;
   std::unique_ptr<SkyClassifierScratch> scratch;
   SkyCoarse coarse;
-  std::vector<float> z, out, score;
+  std::vector<float> out, score;
 };
 
 // Visits the region's full-resolution pixels row by row. For each row y the callback gets the
@@ -145,7 +145,7 @@ struct SkyFineRow {
   const float* coarse = nullptr;
   int n = 0;
   const int* cols = nullptr;
-  const float* feats = nullptr;  // kSkyFineFeatureCount x n
+  float* feats = nullptr;  // kSkyFineFeatureCount x n; the callback may overwrite them
 };
 void VisitFineRows(const ImageView& img, const ValidRegion& region, const SkyCoarse& c, float band,
                    void (*fn)(const SkyFineRow&, void*), void* ctx);

@@ -296,6 +296,12 @@ int ThresholdIndex(float t) {
   return -1;
 }
 
+std::string FormatFloat(float v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 constexpr int kNoDataExit = 77;  // the CTest SKIP_RETURN_CODE of the leave-one-image-out test
 
 void Usage(FILE* f) {
@@ -414,6 +420,10 @@ int main(int argc, char** argv) {
   report << "skyclf: " << F1 << " features -> " << cfg.hidden << " ReLU -> logistic"
          << (cfg.stage2 ? "; stage 2 (auto-context, stacked on out-of-fold stage-1 maps): " : "")
          << (cfg.stage2 ? std::to_string(F2) + " inputs -> " + std::to_string(cfg.hidden) + " ReLU -> logistic" : "")
+         << (cfg.fine_hidden > 0 ? "; fine stage at full resolution where |coarse logit| < " + FormatFloat(cfg.fine_band) +
+                                       " (stacked on out-of-fold coarse maps): " + std::to_string(kSkyFineFeatureCount) +
+                                       " inputs -> " + std::to_string(cfg.fine_hidden) + " ReLU -> logistic"
+                                 : std::string())
          << "; trained by tools/sky_train\n";
   report << "command: sky_train --images " << images << " --masks " << masks << " --hidden " << cfg.hidden
          << " --epochs " << cfg.epochs << " --samples " << samples << " --seed " << cfg.seed << " --threshold "
