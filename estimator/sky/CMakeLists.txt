@@ -11,4 +11,6 @@ skygvins_add_library(sky
   PUBLIC_DEPS skygvins::camera skygvins::common)
 target_include_directories(skygvins_sky SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # The fused paper pipeline is the hot loop of every GNSS epoch: let GCC vectorise it fully.
-set_source_files_properties(otsu.cc sky_classifier.cc PROPERTIES COMPILE_OPTIONS "-O3;-Wno-psabi")
+# -ffp-contract=off: no FMA contraction, so the AVX-512 / AVX2 / baseline clones of the perceptron give
+# bit-identical logits (and a retrained model file is the same whichever CPU runs the trainer).
+set_source_files_properties(otsu.cc sky_classifier.cc PROPERTIES COMPILE_OPTIONS "-O3;-Wno-psabi;-ffp-contract=off")

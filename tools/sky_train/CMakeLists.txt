@@ -6,4 +6,4 @@ target_include_directories(sky_train PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BIN
 target_link_libraries(sky_train PRIVATE skygvins::sky opencv_core opencv_imgproc opencv_imgcodecs)
 skygvins_target_options(sky_train)
 # Training loops are the whole cost of the leave-one-image-out test: let GCC vectorise them.
-set_source_files_properties(sky_train.cc PROPERTIES COMPILE_OPTIONS "-O3;-Wno-psabi")
+set_source_files_properties(sky_train.cc PROPERTIES COMPILE_OPTIONS "-O3;-Wno-psabi;-ffp-contract=off")
