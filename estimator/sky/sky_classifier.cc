@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <istream>
 #include <limits>
 #include <ostream>
@@ -24,6 +25,10 @@ constexpr const char* kFeatureNames[kSkyFeatureCount] = {
     "blue", "green", "red", "rel_brightness", "blue_minus_red", "blue_minus_green", "saturation",
     "std_s", "std_m", "std_l", "gradient_s", "gradient_m", "radius", "blue_minus_otsu", "grey_minus_otsu",
     "mean_blue_minus_red_m", "mean_blue_minus_red_l", "mean_brightness_l", "contrast_m", "mean_saturation_l"};
+
+constexpr const char* kFineFeatureNames[kSkyFineFeatureCount] = {
+    "coarse_logit", "blue_rel", "green_rel", "red_rel", "blue_minus_local", "green_minus_local", "red_minus_local",
+    "blue_minus_red"};
 
 int OddWindow(double size) { return std::max(3, 2 * static_cast<int>(std::lround(size / 2.0)) + 1); }
 
@@ -54,22 +59,41 @@ float RegionPercentile(const cv::Mat& plane, const ValidRegion& region, double q
   return 1.0f;
 }
 
-cv::Mat LocalStd(const cv::Mat& grey, int k) {
-  cv::Mat m, m2, sq;
-  cv::blur(grey, m, cv::Size(k, k));
-  cv::multiply(grey, grey, sq);
-  cv::blur(sq, m2, cv::Size(k, k));
-  cv::Mat var = m2 - m.mul(m);
-  cv::max(var, 0.0, var);
-  cv::sqrt(var, var);
-  return var;
+}  // namespace
+
+// OpenCV buffers of the feature computation, kept across frames so a frame allocates nothing.
+struct SkyClassifierScratch {
+  cv::Mat bgr8, bgr, ch[3], I, sat, mx, mn, tmp, std_s, std_m, std_l, m, m2, sq, gx, gy, grad, grad_s, grad_m, bmr,
+      bmr_m, bmr_l, i_m, i_l, sat_l;
+  std::vector<uint8_t> small;
+};
+
+SkyClassifierWorkspace::SkyClassifierWorkspace() : scratch(std::make_unique<SkyClassifierScratch>()) {}
+SkyClassifierWorkspace::~SkyClassifierWorkspace() = default;
+SkyClassifierWorkspace::SkyClassifierWorkspace(SkyClassifierWorkspace&&) noexcept = default;
+SkyClassifierWorkspace& SkyClassifierWorkspace::operator=(SkyClassifierWorkspace&&) noexcept = default;
+
+namespace {
+
+void LocalStd(const cv::Mat& grey, int k, SkyClassifierScratch& S, cv::Mat* out) {
+  cv::blur(grey, S.m, cv::Size(k, k));
+  cv::multiply(grey, grey, S.sq);
+  cv::blur(S.sq, S.m2, cv::Size(k, k));
+  cv::multiply(S.m, S.m, S.sq);
+  cv::subtract(S.m2, S.sq, *out);
+  cv::max(*out, 0.0, *out);
+  cv::sqrt(*out, *out);
 }
 
 }  // namespace
 
 const char* SkyFeatureName(int i) { return i >= 0 && i < kSkyFeatureCount ? kFeatureNames[i] : "?"; }
+const char* SkyFineFeatureName(int i) { return i >= 0 && i < kSkyFineFeatureCount ? kFineFeatureNames[i] : "?"; }
 
-bool ComputeSkyFeatures(const ImageView& img, const ValidRegion& region, SkyFeatureImage* out, std::string* error) {
+bool ComputeSkyFeatures(const ImageView& img, const ValidRegion& region, SkyFeatureImage* out, std::string* error,
+                        SkyClassifierScratch* scratch) {
+  SkyClassifierScratch local;
+  SkyClassifierScratch& S = scratch ? *scratch : local;
   std::string why;
   if (!img.IsValid(&why) || !region.Matches(img.width, img.height) || region.Area() == 0) {
     if (error) *error = why.empty() ? "region does not match the image or is empty" : why;
@@ -78,49 +102,62 @@ bool ComputeSkyFeatures(const ImageView& img, const ValidRegion& region, SkyFeat
   const int w = img.width, h = img.height;
   const cv::Mat raw(h, w, img.format == PixelFormat::kGray8 ? CV_8UC1 : CV_8UC3, const_cast<uint8_t*>(img.data),
                     img.stride);
-  cv::Mat bgr8;
-  if (img.format == PixelFormat::kGray8) cv::cvtColor(raw, bgr8, cv::COLOR_GRAY2BGR);
-  else if (img.format == PixelFormat::kRgb8) cv::cvtColor(raw, bgr8, cv::COLOR_RGB2BGR);
-  else bgr8 = raw;
-  cv::Mat bgr;
-  bgr8.convertTo(bgr, CV_32FC3, 1.0 / 255.0);
-  cv::Mat ch[3];
-  cv::split(bgr, ch);
-  const cv::Mat &B = ch[0], &G = ch[1], &R = ch[2];
-  cv::Mat I = (B + G + R) * (1.0 / 3.0);
+  cv::Mat in = raw;
+  if (img.format == PixelFormat::kGray8) {
+    cv::cvtColor(raw, S.bgr8, cv::COLOR_GRAY2BGR);
+    in = S.bgr8;
+  } else if (img.format == PixelFormat::kRgb8) {
+    cv::cvtColor(raw, S.bgr8, cv::COLOR_RGB2BGR);
+    in = S.bgr8;
+  }
+  in.convertTo(S.bgr, CV_32FC3, 1.0 / 255.0);
+  cv::split(S.bgr, S.ch);
+  const cv::Mat &B = S.ch[0], &G = S.ch[1], &R = S.ch[2];
+  cv::add(B, G, S.I);
+  cv::add(S.I, R, S.I);
+  S.I.convertTo(S.I, -1, 1.0 / 3.0);
+  const cv::Mat& I = S.I;
   double cx, cy, rad;
   detail::RegionDisc(region, &cx, &cy, &rad);
   // Windows scale with the lens circle: 5, 17 and 49 px at the 463 px radius of the training images.
   const int ks = OddWindow(rad / 90.0), km = OddWindow(rad / 27.0), kl = OddWindow(rad / 9.5);
   const float p95 = RegionPercentile(I, region, 0.95);
   const float tb = RegionOtsu(B, region), ti = RegionOtsu(I, region);
-  cv::Mat sat;
-  {
-    cv::Mat mx = cv::max(cv::max(B, G), R), mn = cv::min(cv::min(B, G), R);
-    sat = (mx - mn) / (mx + 1e-3);
-  }
-  const cv::Mat std_s = LocalStd(I, ks), std_m = LocalStd(I, km), std_l = LocalStd(I, kl);
-  cv::Mat gx, gy, grad, grad_s, grad_m;
-  cv::Sobel(I, gx, CV_32F, 1, 0, 3);
-  cv::Sobel(I, gy, CV_32F, 0, 1, 3);
-  cv::magnitude(gx, gy, grad);
-  cv::blur(grad, grad_s, cv::Size(ks, ks));
-  cv::blur(grad, grad_m, cv::Size(km, km));
-  const cv::Mat bmr = B - R;
-  cv::Mat bmr_m, bmr_l, i_m, i_l, sat_l;
-  cv::blur(bmr, bmr_m, cv::Size(km, km));
-  cv::blur(bmr, bmr_l, cv::Size(kl, kl));
-  cv::blur(I, i_m, cv::Size(km, km));
-  cv::blur(I, i_l, cv::Size(kl, kl));
-  cv::blur(sat, sat_l, cv::Size(kl, kl));
-  const cv::Mat* planes[kSkyFeatureCount] = {&B,     &G,      &R,     nullptr, nullptr, nullptr, &sat,
-                                             &std_s, &std_m,  &std_l, &grad_s, &grad_m, nullptr, nullptr,
-                                             nullptr, &bmr_m, &bmr_l, nullptr, nullptr, &sat_l};
+  cv::max(B, G, S.mx);
+  cv::max(S.mx, R, S.mx);
+  cv::min(B, G, S.mn);
+  cv::min(S.mn, R, S.mn);
+  cv::subtract(S.mx, S.mn, S.sat);
+  cv::add(S.mx, 1e-3, S.tmp);
+  cv::divide(S.sat, S.tmp, S.sat);
+  LocalStd(I, ks, S, &S.std_s);
+  LocalStd(I, km, S, &S.std_m);
+  LocalStd(I, kl, S, &S.std_l);
+  cv::Sobel(I, S.gx, CV_32F, 1, 0, 3);
+  cv::Sobel(I, S.gy, CV_32F, 0, 1, 3);
+  cv::magnitude(S.gx, S.gy, S.grad);
+  cv::blur(S.grad, S.grad_s, cv::Size(ks, ks));
+  cv::blur(S.grad, S.grad_m, cv::Size(km, km));
+  cv::subtract(B, R, S.bmr);
+  cv::blur(S.bmr, S.bmr_m, cv::Size(km, km));
+  cv::blur(S.bmr, S.bmr_l, cv::Size(kl, kl));
+  cv::blur(I, S.i_m, cv::Size(km, km));
+  cv::blur(I, S.i_l, cv::Size(kl, kl));
+  cv::blur(S.sat, S.sat_l, cv::Size(kl, kl));
+  const cv::Mat &i_m = S.i_m, &i_l = S.i_l;
+  const cv::Mat* planes[kSkyFeatureCount] = {&B,       &G,       &R,       nullptr,  nullptr, nullptr, &S.sat,
+                                             &S.std_s, &S.std_m, &S.std_l, &S.grad_s, &S.grad_m, nullptr, nullptr,
+                                             nullptr,  &S.bmr_m, &S.bmr_l, nullptr,  nullptr, &S.sat_l};
   out->width = w;
   out->height = h;
   const size_t np = static_cast<size_t>(w) * h;
-  out->planes.reserve(static_cast<size_t>(kSkyStage2FeatureCount) * np);  // room for stage 2's context
-  out->planes.assign(static_cast<size_t>(kSkyFeatureCount) * np, 0.0f);
+  // Room for stage 2's context. Pixels outside the region are zeroed only when the size changes:
+  // they are never written and never read by the perceptrons.
+  const size_t need = static_cast<size_t>(kSkyFeatureCount) * np;
+  if (out->planes.size() != need) {
+    out->planes.reserve(static_cast<size_t>(kSkyStage2FeatureCount) * np);
+    out->planes.assign(need, 0.0f);
+  }
   const float inv_p95 = 1.0f / p95;
   for (int y = 0; y < h; ++y) {
     const RowSpan s = region.rows[static_cast<size_t>(y)];
@@ -176,6 +213,8 @@ bool SkyClassifierModel::IsValid(std::string* why) const {
   std::string w;
   if (!stage1.IsValid(kSkyFeatureCount, &w)) return fail("stage 1: " + w);
   if (stage2.hidden != 0 && !stage2.IsValid(kSkyStage2FeatureCount, &w)) return fail("stage 2: " + w);
+  if (fine.hidden != 0 && !fine.IsValid(kSkyFineFeatureCount, &w)) return fail("fine stage: " + w);
+  if (!(fine_band >= 0.0f && fine_band <= kSkyLogitClamp)) return fail("fine_band must be in [0, 9]");
   if (!(threshold > 0.0f && threshold < 1.0f)) return fail("threshold must be in (0, 1)");
   if (smooth_kernel < 1 || smooth_kernel > 31 || smooth_kernel % 2 == 0) return fail("smooth must be odd in [1, 31]");
   if (work_radius < 0 || work_radius > 8192) return fail("work_radius must be in [0, 8192]");
@@ -188,7 +227,7 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
   m.stage1.inputs = kSkyFeatureCount;
   std::string line;
   int lineno = 0;
-  bool header = false, have_b2 = false, have_s2_b2 = false;
+  bool header = false, have_b2 = false, have_s2_b2 = false, have_fine_b2 = false;
   auto fail = [&](const std::string& msg) {
     if (error) *error = source + ":" + std::to_string(lineno) + ": " + msg;
     return false;
@@ -212,9 +251,12 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
       return v->size() == n;
     };
     const bool s2 = key.rfind("s2_", 0) == 0;
-    SkyMlp& mlp = s2 ? m.stage2 : m.stage1;
-    const std::string k = s2 ? key.substr(3) : key;
-    const size_t F = static_cast<size_t>(s2 ? kSkyStage2FeatureCount : kSkyFeatureCount);
+    const bool fn = key.rfind("fine_", 0) == 0 && key != "fine_band" && key != "fine_features";
+    SkyMlp& mlp = s2 ? m.stage2 : (fn ? m.fine : m.stage1);
+    const std::string k = s2 ? key.substr(3) : (fn ? key.substr(5) : key);
+    const size_t F =
+        static_cast<size_t>(s2 ? kSkyStage2FeatureCount : (fn ? kSkyFineFeatureCount : kSkyFeatureCount));
+    const char* hidden_key = s2 ? "s2_hidden" : (fn ? "fine_hidden" : "hidden");
     const size_t H = static_cast<size_t>(std::max(mlp.hidden, 0));
     if (!header) {
       int version = 0;
@@ -230,6 +272,19 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
       for (size_t i = 0; i < names.size(); ++i)
         if (names[i] != kFeatureNames[i])
           return fail("feature " + std::to_string(i) + " is '" + names[i] + "', expected '" + kFeatureNames[i] + "'");
+    } else if (key == "fine_features") {
+      std::vector<std::string> names;
+      std::string n;
+      while (ls >> n) names.push_back(n);
+      if (names.size() != static_cast<size_t>(kSkyFineFeatureCount))
+        return fail("model has " + std::to_string(names.size()) + " fine features, this build " +
+                    std::to_string(kSkyFineFeatureCount));
+      for (size_t i = 0; i < names.size(); ++i)
+        if (names[i] != kFineFeatureNames[i])
+          return fail("fine feature " + std::to_string(i) + " is '" + names[i] + "', expected '" +
+                      kFineFeatureNames[i] + "'");
+    } else if (key == "fine_band") {
+      if (!(ls >> m.fine_band)) return fail("fine_band: expected a number");
     } else if (key == "threshold") {
       if (!(ls >> m.threshold)) return fail("threshold: expected a number");
     } else if (key == "smooth") {
@@ -245,7 +300,7 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
       if (!read_floats(k == "mean" ? &mlp.mean : &mlp.inv_std, F))
         return fail(key + ": expected " + std::to_string(F) + " numbers");
     } else if (k == "w1") {
-      if (H == 0) return fail(key + " before " + (s2 ? "s2_hidden" : "hidden"));
+      if (H == 0) return fail(key + " before " + hidden_key);
       if (!read_floats(&mlp.w1, H * F)) return fail(key + ": expected " + std::to_string(H * F) + " numbers");
     } else if (k == "b1" || k == "w2") {
       if (!read_floats(k == "b1" ? &mlp.b1 : &mlp.w2, H)) return fail(key + ": expected " + std::to_string(H) + " numbers");
@@ -253,7 +308,7 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
       std::vector<float> v;
       if (!read_floats(&v, 1)) return fail(key + ": expected 1 number");
       mlp.b2 = v[0];
-      (s2 ? have_s2_b2 : have_b2) = true;
+      (s2 ? have_s2_b2 : (fn ? have_fine_b2 : have_b2)) = true;
     } else {
       return fail("unknown key '" + key + "'");
     }
@@ -261,6 +316,7 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
   if (!header) return fail("empty model");
   if (!have_b2) return fail("missing b2");
   if (m.stage2.hidden != 0 && !have_s2_b2) return fail("missing s2_b2");
+  if (m.fine.hidden != 0 && !have_fine_b2) return fail("missing fine_b2");
   std::string why;
   if (!m.IsValid(&why)) return fail(why);
   *out = std::move(m);
@@ -291,6 +347,12 @@ void WriteSkyClassifier(const SkyClassifierModel& m, std::ostream& out, const st
   };
   put_mlp("", m.stage1);
   if (m.stage2.hidden != 0) put_mlp("s2_", m.stage2);
+  if (m.fine.hidden != 0) {
+    out << "fine_features";
+    for (const char* n : kFineFeatureNames) out << ' ' << n;
+    out << "\nfine_band " << m.fine_band << "\n";
+    put_mlp("fine_", m.fine);
+  }
   out.precision(prec);
 }
 
@@ -306,35 +368,97 @@ const SkyClassifierModel& DefaultSkyClassifier() {
   return model;
 }
 
-void PredictMlp(const SkyFeatureImage& f, const ValidRegion& region, const SkyMlp& m, std::vector<float>* prob) {
-  const int w = f.width, h = f.height, F = m.inputs, H = m.hidden;
-  prob->assign(static_cast<size_t>(w) * h, 0.0f);
-  std::vector<float> z(static_cast<size_t>(F) * w), acc(static_cast<size_t>(w)), out(static_cast<size_t>(w));
+namespace {
+
+// The perceptron's hot loop, compiled for AVX-512, AVX2 and the baseline and picked at load time
+// (GCC target_clones). Pixels go in tiles of 32 whose hidden accumulators stay in registers; every
+// pixel's arithmetic is the same sequence in both versions and in the tail (no FMA contraction in
+// ISO C++ mode), so the logits are bit-identical whichever runs.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void MlpTiles(const float* w1, const float* b1, const float* w2,
+                                                                 float b2, int F, int H, const float* z, int n,
+                                                                 float* out) {
+  // GCC vector extensions: 16 lanes (one AVX-512 register, two AVX ones, four SSE ones).
+  typedef float V16 __attribute__((vector_size(64)));
+  auto load = [](const float* p) {
+    V16 v;
+    std::memcpy(&v, p, sizeof(v));
+    return v;
+  };
+  const V16 zero = {};
+  int x0 = 0;
+  for (; x0 + 32 <= n; x0 += 32) {
+    V16 o0 = zero + b2, o1 = o0;
+    for (int j = 0; j < H; ++j) {
+      const float* wj = w1 + static_cast<size_t>(j) * F;
+      V16 a0 = zero + b1[j], a1 = a0;
+      for (int k = 0; k < F; ++k) {
+        const float* zk = z + static_cast<size_t>(k) * n + x0;
+        const V16 wk = zero + wj[k];
+        a0 += wk * load(zk);
+        a1 += wk * load(zk + 16);
+      }
+      const V16 v = zero + w2[j];
+      a0 = a0 < zero ? zero : a0;  // ReLU, as std::max(a, 0.0f) below
+      a1 = a1 < zero ? zero : a1;
+      o0 += v * a0;
+      o1 += v * a1;
+    }
+    std::memcpy(out + x0, &o0, sizeof(o0));
+    std::memcpy(out + x0 + 16, &o1, sizeof(o1));
+  }
+  for (int x = x0; x < n; ++x) {
+    float o = b2;
+    for (int j = 0; j < H; ++j) {
+      const float* wj = w1 + static_cast<size_t>(j) * F;
+      float a = b1[j];
+      for (int k = 0; k < F; ++k) a += wj[k] * z[static_cast<size_t>(k) * n + x];
+      o += w2[j] * std::max(a, 0.0f);
+    }
+    out[x] = o;
+  }
+}
+
+}  // namespace
+
+void MlpLogits(const SkyMlp& m, float* z, int n, float* out) {
+  const int F = m.inputs;
+  for (int k = 0; k < F; ++k) {
+    float* zk = z + static_cast<size_t>(k) * n;
+    const float mu = m.mean[static_cast<size_t>(k)], is = m.inv_std[static_cast<size_t>(k)];
+    for (int x = 0; x < n; ++x) zk[x] = (zk[x] - mu) * is;
+  }
+  MlpTiles(m.w1.data(), m.b1.data(), m.w2.data(), m.b2, F, m.hidden, z, n, out);
+}
+
+namespace {
+
+// Per-pixel logits (as_prob: sigmoid) of one perceptron over the region of f; 0 outside.
+void PredictRows(const SkyFeatureImage& f, const ValidRegion& region, const SkyMlp& m, bool as_prob,
+                 std::vector<float>* res) {
+  const int w = f.width, h = f.height, F = m.inputs;
+  res->assign(static_cast<size_t>(w) * h, as_prob ? 0.0f : -kSkyLogitClamp);
+  std::vector<float> z(static_cast<size_t>(F) * w), out(static_cast<size_t>(w));
   for (int y = 0; y < h; ++y) {
     const RowSpan s = region.rows[static_cast<size_t>(y)];
     const int n = s.end - s.begin;
     if (n <= 0) continue;
     for (int k = 0; k < F; ++k) {
       const float* src = f.plane(k) + static_cast<size_t>(y) * w + s.begin;
-      float* dst = z.data() + static_cast<size_t>(k) * w;
-      const float mu = m.mean[static_cast<size_t>(k)], is = m.inv_std[static_cast<size_t>(k)];
-      for (int x = 0; x < n; ++x) dst[x] = (src[x] - mu) * is;
+      std::copy(src, src + n, z.data() + static_cast<size_t>(k) * n);
     }
-    std::fill(out.begin(), out.begin() + n, m.b2);
-    for (int j = 0; j < H; ++j) {
-      const float* wj = m.w1.data() + static_cast<size_t>(j) * F;
-      std::fill(acc.begin(), acc.begin() + n, m.b1[static_cast<size_t>(j)]);
-      for (int k = 0; k < F; ++k) {
-        const float wk = wj[k];
-        const float* zk = z.data() + static_cast<size_t>(k) * w;
-        for (int x = 0; x < n; ++x) acc[x] += wk * zk[x];
-      }
-      const float v = m.w2[static_cast<size_t>(j)];
-      for (int x = 0; x < n; ++x) out[x] += v * std::max(acc[x], 0.0f);  // ReLU
-    }
-    float* p = prob->data() + static_cast<size_t>(y) * w + s.begin;
-    for (int x = 0; x < n; ++x) p[x] = 1.0f / (1.0f + std::exp(-out[x]));
+    MlpLogits(m, z.data(), n, out.data());
+    float* p = res->data() + static_cast<size_t>(y) * w + s.begin;
+    if (as_prob)
+      for (int x = 0; x < n; ++x) p[x] = 1.0f / (1.0f + std::exp(-out[x]));
+    else
+      for (int x = 0; x < n; ++x) p[x] = std::clamp(out[x], -kSkyLogitClamp, kSkyLogitClamp);
   }
+}
+
+}  // namespace
+
+void PredictMlp(const SkyFeatureImage& f, const ValidRegion& region, const SkyMlp& m, std::vector<float>* prob) {
+  PredictRows(f, region, m, true, prob);
 }
 
 void AppendContextFeatures(const SkyFeatureImage& f, const ValidRegion& region, const std::vector<float>& p1,
@@ -359,67 +483,278 @@ void AppendContextFeatures(const SkyFeatureImage& f, const ValidRegion& region, 
   }
 }
 
+int SkyWorkFactor(const ValidRegion& region, int work_radius) {
+  if (work_radius <= 0 || region.Area() == 0) return 1;
+  double cx, cy, rad;
+  detail::RegionDisc(region, &cx, &cy, &rad);
+  return std::max(1, static_cast<int>(std::lround(rad / work_radius)));
+}
+
+void BoxDownsample(const uint8_t* src, int w, int h, size_t stride, int channels, int k, std::vector<uint8_t>* out) {
+  const int sw = w / k, sh = h / k, rw = sw * channels, used = sw * k * channels;
+  out->resize(static_cast<size_t>(sw) * sh * channels);
+  std::vector<uint32_t> col(static_cast<size_t>(used));
+  const uint32_t n = static_cast<uint32_t>(k) * k, half = n / 2;
+  for (int ys = 0; ys < sh; ++ys) {
+    // Vertical sums of the k rows (contiguous, vectorised), then horizontal sums of k columns.
+    const uint8_t* r0 = src + static_cast<size_t>(ys) * k * stride;
+    for (int i = 0; i < used; ++i) col[static_cast<size_t>(i)] = r0[i];
+    for (int dy = 1; dy < k; ++dy) {
+      const uint8_t* row = r0 + static_cast<size_t>(dy) * stride;
+      for (int i = 0; i < used; ++i) col[static_cast<size_t>(i)] += row[i];
+    }
+    uint8_t* o = out->data() + static_cast<size_t>(ys) * rw;
+    for (int xs = 0; xs < sw; ++xs)
+      for (int c = 0; c < channels; ++c) {
+        const uint32_t* p = col.data() + static_cast<size_t>(xs) * k * channels + c;
+        uint32_t acc = 0;
+        for (int dx = 0; dx < k; ++dx) acc += p[dx * channels];
+        o[xs * channels + c] = static_cast<uint8_t>((acc + half) / n);
+      }
+  }
+}
+
+ValidRegion DownsampleRegion(const ValidRegion& region, int k) {
+  ValidRegion r;
+  r.width = region.width / k;
+  r.height = region.height / k;
+  r.rows.resize(static_cast<size_t>(std::max(r.height, 0)));
+  for (int y = 0; y < r.height; ++y) {
+    const RowSpan f = region.rows[static_cast<size_t>(std::min(region.height - 1, y * k + k / 2))];
+    // Work pixel x is inside iff its block centre column x * k + k / 2 is in [f.begin, f.end).
+    RowSpan s;
+    s.begin = std::clamp((f.begin - k / 2 + k - 1) / k, 0, r.width);
+    s.end = std::clamp((f.end - 1 - k / 2) / k + 1, 0, r.width);
+    if (f.end <= f.begin || f.end - 1 - k / 2 < 0 || s.end < s.begin) s.end = s.begin;
+    r.rows[static_cast<size_t>(y)] = s;
+  }
+  return r;
+}
+
 bool ComputeWorkFeatures(const ImageView& img, const ValidRegion& region, int work_radius, SkyWorkImage* out,
-                         std::string* error) {
+                         std::string* error, SkyClassifierScratch* scratch) {
+  SkyClassifierScratch local;
+  SkyClassifierScratch& S = scratch ? *scratch : local;
   std::string why;
   if (!img.IsValid(&why) || !region.Matches(img.width, img.height) || region.Area() == 0) {
     if (error) *error = why.empty() ? "region does not match the image or is empty" : why;
     return false;
   }
-  double cx, cy, rad;
-  detail::RegionDisc(region, &cx, &cy, &rad);
-  const double scale = (work_radius > 0 && work_radius < rad) ? work_radius / rad : 1.0;
-  const cv::Mat raw(img.height, img.width, img.format == PixelFormat::kGray8 ? CV_8UC1 : CV_8UC3,
-                    const_cast<uint8_t*>(img.data), img.stride);
-  cv::Mat bgr;
-  if (img.format == PixelFormat::kGray8) cv::cvtColor(raw, bgr, cv::COLOR_GRAY2BGR);
-  else if (img.format == PixelFormat::kRgb8) cv::cvtColor(raw, bgr, cv::COLOR_RGB2BGR);
-  else bgr = raw;
-  cv::Mat small;
-  if (scale < 1.0) {
-    const int sw = std::max(1, static_cast<int>(std::lround(img.width * scale)));
-    const int sh = std::max(1, static_cast<int>(std::lround(img.height * scale)));
-    cv::resize(bgr, small, cv::Size(sw, sh), 0, 0, cv::INTER_AREA);
-    out->region = region.Resampled(sw, sh);
+  const int k = SkyWorkFactor(region, work_radius);
+  out->factor = k;
+  const int ch = img.channels();
+  const bool bgr = img.format == PixelFormat::kBgr8;
+  std::vector<uint8_t>& small = bgr ? out->bgr : S.small;
+  BoxDownsample(img.data, img.width, img.height, img.stride, ch, k, &small);
+  const int sw = img.width / k, sh = img.height / k;
+  out->width = sw;
+  out->height = sh;
+  out->region = k == 1 ? region : DownsampleRegion(region, k);
+  out->bgr.resize(static_cast<size_t>(sw) * sh * 3);
+  const size_t n = static_cast<size_t>(sw) * sh;
+  if (bgr) {
+  } else if (img.format == PixelFormat::kRgb8) {
+    for (size_t i = 0; i < n; ++i) {
+      out->bgr[3 * i] = small[3 * i + 2];
+      out->bgr[3 * i + 1] = small[3 * i + 1];
+      out->bgr[3 * i + 2] = small[3 * i];
+    }
   } else {
-    small = bgr.isContinuous() ? bgr : bgr.clone();
-    out->region = region;
+    for (size_t i = 0; i < n; ++i) out->bgr[3 * i] = out->bgr[3 * i + 1] = out->bgr[3 * i + 2] = small[i];
   }
-  out->width = small.cols;
-  out->height = small.rows;
-  out->bgr.assign(small.data, small.data + small.total() * 3);
-  const ImageView sv{small.cols, small.rows, PixelFormat::kBgr8, static_cast<size_t>(small.cols) * 3, out->bgr.data()};
-  if (out->region.Area() == 0) {
+  if (sw == 0 || sh == 0 || out->region.Area() == 0) {
     if (error) *error = "valid region vanishes at work scale";
     return false;
   }
-  return ComputeSkyFeatures(sv, out->region, &out->features, error);
+  const ImageView sv{sw, sh, PixelFormat::kBgr8, static_cast<size_t>(sw) * 3, out->bgr.data()};
+  return ComputeSkyFeatures(sv, out->region, &out->features, error, &S);
 }
 
-bool SkyProbability(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m,
-                    std::vector<float>* prob_full, std::string* error) {
+bool SkyCoarseLogit(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, SkyCoarse* c,
+                    std::string* error, SkyClassifierScratch* scratch) {
   std::string why;
   if (!m.IsValid(&why)) {
     if (error) *error = "model: " + why;
     return false;
   }
-  SkyWorkImage work;
-  if (!ComputeWorkFeatures(img, region, m.work_radius, &work, error)) return false;
+  if (!ComputeWorkFeatures(img, region, m.work_radius, &c->work, error, scratch)) return false;
+  SkyWorkImage& work = c->work;
+  // 95th percentile of the grey level (B+G+R)/3 inside the work region: the fine features' scale.
+  {
+    Histogram256 hist{};
+    uint64_t n = 0;
+    for (int y = 0; y < work.height; ++y) {
+      const RowSpan s = work.region.rows[static_cast<size_t>(y)];
+      const uint8_t* p = work.bgr.data() + static_cast<size_t>(y) * work.width * 3;
+      for (int x = s.begin; x < s.end; ++x, ++n) ++hist[(p[3 * x] + p[3 * x + 1] + p[3 * x + 2] + 1) / 3];
+    }
+    uint64_t acc = 0;
+    c->p95 = 1.0f;
+    for (int i = 0; i < 256; ++i) {
+      acc += hist[static_cast<size_t>(i)];
+      if (static_cast<double>(acc) >= 0.95 * static_cast<double>(n)) {
+        c->p95 = static_cast<float>(std::max(1, i)) / 255.0f;
+        break;
+      }
+    }
+  }
+  const bool last_is_stage1 = m.stage2.hidden == 0;
+  const bool smooth = m.smooth_kernel > 1;
+  if (last_is_stage1 && !smooth) {
+    PredictRows(work.features, work.region, m.stage1, false, &c->logit);
+    return true;
+  }
   std::vector<float> prob;
   PredictMlp(work.features, work.region, m.stage1, &prob);
-  if (m.stage2.hidden != 0) {
+  if (!last_is_stage1) {
     AppendContextFeatures(work.features, work.region, prob, &work.features);
+    if (!smooth) {
+      PredictRows(work.features, work.region, m.stage2, false, &c->logit);
+      return true;
+    }
     PredictMlp(work.features, work.region, m.stage2, &prob);
   }
   cv::Mat p(work.height, work.width, CV_32F, prob.data());
-  if (m.smooth_kernel > 1) cv::blur(p, p, cv::Size(m.smooth_kernel, m.smooth_kernel));
-  prob_full->resize(static_cast<size_t>(img.width) * img.height);
-  cv::Mat full(img.height, img.width, CV_32F, prob_full->data());
-  if (work.width != img.width || work.height != img.height)
-    cv::resize(p, full, full.size(), 0, 0, cv::INTER_LINEAR);
-  else
-    p.copyTo(full);
+  cv::blur(p, p, cv::Size(m.smooth_kernel, m.smooth_kernel));
+  c->logit.assign(prob.size(), -kSkyLogitClamp);
+  for (int y = 0; y < work.height; ++y) {
+    const RowSpan s = work.region.rows[static_cast<size_t>(y)];
+    for (int x = s.begin; x < s.end; ++x) {
+      const size_t i = static_cast<size_t>(y) * work.width + x;
+      const float q = std::clamp(prob[i], 1e-6f, 1.0f - 1e-6f);
+      c->logit[i] = std::clamp(std::log(q / (1.0f - q)), -kSkyLogitClamp, kSkyLogitClamp);
+    }
+  }
   return true;
+}
+
+void VisitFineRows(const ImageView& img, const ValidRegion& region, const SkyCoarse& c, float band,
+                   void (*fn)(const SkyFineRow&, void*), void* ctx) {
+  const int W = img.width, H = img.height, w = c.work.width, h = c.work.height;
+  // Bilinear taps with pixel centres aligned (work x = (x + 0.5) / k - 0.5), clamped at the borders.
+  const double sc = 1.0 / c.work.factor;
+  auto taps = [sc](int full, int small, std::vector<int>* i0, std::vector<float>* a) {
+    i0->resize(static_cast<size_t>(full));
+    a->resize(static_cast<size_t>(full));
+    for (int x = 0; x < full; ++x) {
+      double u = std::clamp((x + 0.5) * sc - 0.5, 0.0, static_cast<double>(small - 1));
+      int k = std::min(static_cast<int>(u), std::max(0, small - 2));
+      (*i0)[static_cast<size_t>(x)] = k;
+      (*a)[static_cast<size_t>(x)] = small > 1 ? static_cast<float>(u - k) : 0.0f;
+    }
+  };
+  std::vector<int> tx0, ty0;
+  std::vector<float> ax, ay;
+  taps(W, w, &tx0, &ax);
+  taps(H, h, &ty0, &ay);
+  const int dx1 = w > 1 ? 1 : 0;
+  std::vector<float> coarse(static_cast<size_t>(W)), feats(static_cast<size_t>(kSkyFineFeatureCount) * W);
+  std::vector<float> lv(static_cast<size_t>(w)), cv3(static_cast<size_t>(w) * 3);
+  std::vector<int> cols(static_cast<size_t>(W));
+  const int ch = img.channels();
+  const int ob = img.format == PixelFormat::kRgb8 ? 2 : 0, og = ch == 3 ? 1 : 0,
+            orr = img.format == PixelFormat::kBgr8 ? 2 : 0;
+  const float inv255 = 1.0f / 255.0f, inv_p95 = 1.0f / c.p95;
+  SkyFineRow row;
+  for (int y = 0; y < H; ++y) {
+    const RowSpan s = region.rows[static_cast<size_t>(y)];
+    if (s.end <= s.begin) continue;
+    const int y0 = ty0[static_cast<size_t>(y)], y1 = std::min(y0 + 1, h - 1);
+    const float b = ay[static_cast<size_t>(y)];
+    // Vertical interpolation once per work column, then horizontal per pixel.
+    const int k_lo = tx0[static_cast<size_t>(s.begin)], k_hi = tx0[static_cast<size_t>(s.end - 1)] + dx1;
+    const float* l0 = c.logit.data() + static_cast<size_t>(y0) * w;
+    const float* l1 = c.logit.data() + static_cast<size_t>(y1) * w;
+    for (int k = k_lo; k <= k_hi; ++k) lv[static_cast<size_t>(k)] = l0[k] + b * (l1[k] - l0[k]);
+    const int nx = s.end - s.begin;
+    int n = 0;
+    for (int x = s.begin; x < s.end; ++x) {
+      const int k = tx0[static_cast<size_t>(x)];
+      const float a = ax[static_cast<size_t>(x)];
+      const float v = lv[static_cast<size_t>(k)] + a * (lv[static_cast<size_t>(k + dx1)] - lv[static_cast<size_t>(k)]);
+      coarse[static_cast<size_t>(x - s.begin)] = v;
+      cols[static_cast<size_t>(n)] = x;
+      n += std::abs(v) < band ? 1 : 0;
+    }
+    if (n > 0) {
+      const uint8_t* px = img.row(y);
+      const uint8_t* c0 = c.work.bgr.data() + static_cast<size_t>(y0) * w * 3;
+      const uint8_t* c1 = c.work.bgr.data() + static_cast<size_t>(y1) * w * 3;
+      for (int i = 3 * k_lo; i < 3 * (k_hi + 1); ++i)
+        cv3[static_cast<size_t>(i)] = (c0[i] + b * (c1[i] - c0[i])) * inv255;
+      float* f = feats.data();
+      for (int i = 0; i < n; ++i) {
+        const int x = cols[static_cast<size_t>(i)];
+        const uint8_t* p = px + static_cast<size_t>(x) * ch;
+        const float pb = p[ob] * inv255, pg = p[og] * inv255, pr = p[orr] * inv255;
+        const int k = tx0[static_cast<size_t>(x)];
+        const float a = ax[static_cast<size_t>(x)];
+        const float* q0 = cv3.data() + 3 * static_cast<size_t>(k);
+        const float* q1 = cv3.data() + 3 * static_cast<size_t>(k + dx1);
+        f[0 * n + i] = coarse[static_cast<size_t>(x - s.begin)];
+        f[1 * n + i] = pb * inv_p95;
+        f[2 * n + i] = pg * inv_p95;
+        f[3 * n + i] = pr * inv_p95;
+        f[4 * n + i] = (pb - (q0[0] + a * (q1[0] - q0[0]))) * inv_p95;
+        f[5 * n + i] = (pg - (q0[1] + a * (q1[1] - q0[1]))) * inv_p95;
+        f[6 * n + i] = (pr - (q0[2] + a * (q1[2] - q0[2]))) * inv_p95;
+        f[7 * n + i] = pb - pr;
+      }
+    }
+    row.y = y;
+    row.x0 = s.begin;
+    row.x1 = s.begin + nx;
+    row.coarse = coarse.data();
+    row.n = n;
+    row.cols = cols.data();
+    row.feats = feats.data();
+    fn(row, ctx);
+  }
+}
+
+namespace {
+
+// Final per-row score: the coarse logit, replaced by the fine perceptron's inside the band.
+template <typename Sink>
+bool ScoreRows(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, std::string* error,
+               SkyClassifierWorkspace* ws_in, Sink&& sink) {
+  SkyClassifierWorkspace local;
+  SkyClassifierWorkspace& ws = ws_in ? *ws_in : local;
+  if (!SkyCoarseLogit(img, region, m, &ws.coarse, error, ws.scratch.get())) return false;
+  struct Ctx {
+    const SkyClassifierModel* m;
+    Sink* sink;
+    SkyClassifierWorkspace* ws;
+  } ctx{&m, &sink, &ws};
+  ws.score.resize(static_cast<size_t>(img.width));
+  const bool fine = m.fine.hidden != 0;
+  VisitFineRows(img, region, ws.coarse, fine ? m.fine_band : 0.0f,
+                [](const SkyFineRow& r, void* p) {
+                  Ctx& x = *static_cast<Ctx*>(p);
+                  SkyClassifierWorkspace& w = *x.ws;
+                  const int nx = r.x1 - r.x0;
+                  std::copy(r.coarse, r.coarse + nx, w.score.begin());
+                  if (r.n > 0) {
+                    w.out.resize(static_cast<size_t>(r.n));
+                    MlpLogits(x.m->fine, r.feats, r.n, w.out.data());  // standardises r.feats in place
+                    for (int i = 0; i < r.n; ++i)
+                      w.score[static_cast<size_t>(r.cols[i] - r.x0)] =
+                          std::clamp(w.out[static_cast<size_t>(i)], -kSkyLogitClamp, kSkyLogitClamp);
+                  }
+                  (*x.sink)(r.y, r.x0, r.x1, w.score.data());
+                },
+                &ctx);
+  return true;
+}
+
+}  // namespace
+
+bool SkyScore(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, std::vector<float>* score,
+              std::string* error) {
+  score->assign(static_cast<size_t>(std::max(0, img.width)) * std::max(0, img.height), -kSkyLogitClamp);
+  return ScoreRows(img, region, m, error, nullptr, [&](int y, int x0, int x1, const float* v) {
+    std::copy(v, v + (x1 - x0), score->data() + static_cast<size_t>(y) * img.width + x0);
+  });
 }
 
 void RemoveSmallSkyComponents(Mask* mask, const ValidRegion& region, double min_fraction) {
@@ -438,16 +773,27 @@ void RemoveSmallSkyComponents(Mask* mask, const ValidRegion& region, double min_
 }
 
 bool ClassifySky(const ImageView& img, const ValidRegion& region, const SkyClassifierModel& m, Mask* out,
-                 std::string* error) {
-  std::vector<float> prob;
-  if (!SkyProbability(img, region, m, &prob, error)) return false;
-  out->Reset(img.width, img.height);
+                 std::string* error, SkyClassifierWorkspace* ws) {
+  const float t = std::clamp(m.threshold, 1e-6f, 1.0f - 1e-6f);
+  const float tl = std::log(t / (1.0f - t));
+  std::string why;
+  if (!img.IsValid(&why) || !region.Matches(img.width, img.height)) {
+    if (error) *error = why.empty() ? "region does not match the image" : why;
+    return false;
+  }
+  // Only the region is written below: clear the rest (a reused mask keeps its buffer).
+  if (out->width != img.width || out->height != img.height) out->Reset(img.width, img.height);
   for (int y = 0; y < img.height; ++y) {
     const RowSpan s = region.rows[static_cast<size_t>(y)];
-    const float* pr = prob.data() + static_cast<size_t>(y) * img.width;
     uint8_t* o = out->row(y);
-    for (int x = s.begin; x < s.end; ++x) o[x] = pr[x] >= m.threshold ? 255 : 0;
+    std::fill(o, o + s.begin, uint8_t{0});
+    std::fill(o + s.end, o + img.width, uint8_t{0});
   }
+  if (!ScoreRows(img, region, m, error, ws, [&](int y, int x0, int x1, const float* v) {
+        uint8_t* o = out->row(y);
+        for (int x = x0; x < x1; ++x) o[x] = v[x - x0] >= tl ? 255 : 0;
+      }))
+    return false;
   RemoveSmallSkyComponents(out, region, m.min_component);
   return true;
 }

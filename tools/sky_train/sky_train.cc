@@ -60,6 +60,9 @@ struct TrainConfig {
   int smooth = 5;
   int work_radius = 0;
   bool stage2 = false;
+  int fine_hidden = 0;       // 0: no full-resolution refinement stage
+  float fine_band = 4.0f;    // refine where |coarse logit| < band
+  int fine_samples = 20000;  // per training image, drawn from its band pixels
 };
 
 SkyMlp TrainMlp(const std::vector<const Sample*>& all, int F, const TrainConfig& cfg) {
@@ -81,66 +84,71 @@ SkyMlp TrainMlp(const std::vector<const Sample*>& all, int F, const TrainConfig&
   const int H = cfg.hidden;
   std::mt19937 rng(cfg.seed);
   std::normal_distribution<double> nd(0.0, 1.0);
-  std::vector<double> w1(static_cast<size_t>(H) * F), b1(H, 0.0), w2(H), b2(1, 0.0);
-  for (double& w : w1) w = nd(rng) * std::sqrt(2.0 / F);  // He initialisation for ReLU
-  for (double& w : w2) w = nd(rng) * std::sqrt(1.0 / H);
-  std::vector<std::vector<double>*> params = {&w1, &b1, &w2, &b2};
-  std::vector<std::vector<double>> g(4), mo(4), ve(4);
-  for (size_t i = 0; i < 4; ++i) {
-    g[i].assign(params[i]->size(), 0.0);
-    mo[i].assign(params[i]->size(), 0.0);
-    ve[i].assign(params[i]->size(), 0.0);
-  }
+  // Parameters in one block: w1 (H x F, row-major), b1 (H), w2 (H), b2 (1). Float arithmetic,
+  // laid out so the inner loops vectorise without reassociation (deterministic for one binary).
+  const size_t nw1 = static_cast<size_t>(H) * F, np = nw1 + 2 * static_cast<size_t>(H) + 1;
+  std::vector<float> par(np, 0.0f), grad(np), mo(np, 0.0f), ve(np, 0.0f), w1t(nw1);
+  float *w1 = par.data(), *b1 = w1 + nw1, *w2 = b1 + H, *b2 = w2 + H;
+  for (size_t i = 0; i < nw1; ++i) w1[i] = static_cast<float>(nd(rng) * std::sqrt(2.0 / F));  // He init (ReLU)
+  for (int j = 0; j < H; ++j) w2[j] = static_cast<float>(nd(rng) * std::sqrt(1.0 / H));
+  float *g1 = grad.data(), *gb1 = g1 + nw1, *g2 = gb1 + H, *gb2 = g2 + H;
   const double b1a = 0.9, b2a = 0.999, eps = 1e-8;  // Adam (Kingma & Ba 2015) defaults
   long step = 0;
   std::vector<size_t> order(all.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::vector<double> z(F), a(H), h(H);
+  std::vector<float> z(F), a(H), hh(H);
   for (int ep = 0; ep < cfg.epochs; ++ep) {
     std::shuffle(order.begin(), order.end(), rng);
     const double lr = cfg.lr * (ep < cfg.epochs - 2 ? 1.0 : 0.3);  // anneal for the last epochs
     for (size_t start = 0; start < order.size(); start += cfg.batch) {
       const size_t end = std::min(order.size(), start + cfg.batch);
-      for (auto& gi : g) std::fill(gi.begin(), gi.end(), 0.0);
+      std::fill(grad.begin(), grad.end(), 0.0f);
+      for (int j = 0; j < H; ++j)
+        for (int k = 0; k < F; ++k) w1t[static_cast<size_t>(k) * H + j] = w1[static_cast<size_t>(j) * F + k];
       for (size_t bi = start; bi < end; ++bi) {
         const Sample& s = *all[order[bi]];
         for (int k = 0; k < F; ++k) z[k] = (s.x[k] - m.mean[k]) * m.inv_std[k];
-        double out = b2[0];
-        for (int j = 0; j < H; ++j) {
-          double acc = b1[j];
-          for (int k = 0; k < F; ++k) acc += w1[j * F + k] * z[k];
-          a[j] = acc;
-          h[j] = acc > 0 ? acc : 0;
-          out += w2[j] * h[j];
+        for (int j = 0; j < H; ++j) a[j] = b1[j];
+        for (int k = 0; k < F; ++k) {
+          const float zk = z[k];
+          const float* wk = w1t.data() + static_cast<size_t>(k) * H;
+          for (int j = 0; j < H; ++j) a[j] += wk[j] * zk;
         }
-        const double d = 1.0 / (1.0 + std::exp(-out)) - s.y;  // d(cross-entropy)/d(out)
-        g[3][0] += d;
+        float out = *b2;
         for (int j = 0; j < H; ++j) {
-          g[2][j] += d * h[j];
-          if (a[j] > 0) {
-            const double dj = d * w2[j];
-            g[1][j] += dj;
-            for (int k = 0; k < F; ++k) g[0][j * F + k] += dj * z[k];
+          hh[j] = a[j] > 0.0f ? a[j] : 0.0f;
+          out += w2[j] * hh[j];
+        }
+        const float d = 1.0f / (1.0f + std::exp(-out)) - s.y;  // d(cross-entropy)/d(out)
+        *gb2 += d;
+        for (int j = 0; j < H; ++j) {
+          g2[j] += d * hh[j];
+          if (a[j] > 0.0f) {
+            const float dj = d * w2[j];
+            gb1[j] += dj;
+            float* gj = g1 + static_cast<size_t>(j) * F;
+            for (int k = 0; k < F; ++k) gj[k] += dj * z[k];
           }
         }
       }
       ++step;
       const double nb = static_cast<double>(end - start);
-      for (size_t i = 0; i < 4; ++i)
-        for (size_t k = 0; k < params[i]->size(); ++k) {
-          double gr = g[i][k] / nb;
-          if (i == 0 || i == 2) gr += cfg.weight_decay * (*params[i])[k];
-          mo[i][k] = b1a * mo[i][k] + (1 - b1a) * gr;
-          ve[i][k] = b2a * ve[i][k] + (1 - b2a) * gr * gr;
-          const double mh = mo[i][k] / (1 - std::pow(b1a, step)), vh = ve[i][k] / (1 - std::pow(b2a, step));
-          (*params[i])[k] -= lr * mh / (std::sqrt(vh) + eps);
-        }
+      const double c1 = 1.0 / (1.0 - std::pow(b1a, static_cast<double>(step)));
+      const double c2 = 1.0 / (1.0 - std::pow(b2a, static_cast<double>(step)));
+      for (size_t k = 0; k < np; ++k) {
+        double gr = grad[k] / nb;
+        const bool is_weight = k < nw1 || (k >= nw1 + H && k < nw1 + 2 * static_cast<size_t>(H));
+        if (is_weight) gr += cfg.weight_decay * par[k];
+        mo[k] = static_cast<float>(b1a * mo[k] + (1 - b1a) * gr);
+        ve[k] = static_cast<float>(b2a * ve[k] + (1 - b2a) * gr * gr);
+        par[k] -= static_cast<float>(lr * (mo[k] * c1) / (std::sqrt(ve[k] * c2) + eps));
+      }
     }
   }
-  m.w1.assign(w1.begin(), w1.end());
-  m.b1.assign(b1.begin(), b1.end());
-  m.w2.assign(w2.begin(), w2.end());
-  m.b2 = static_cast<float>(b2[0]);
+  m.w1.assign(w1, w1 + nw1);
+  m.b1.assign(b1, b1 + H);
+  m.w2.assign(w2, w2 + H);
+  m.b2 = *b2;
   return m;
 }
 
@@ -165,6 +173,61 @@ void AddStage2Samples(const Labelled& d, const SkyMlp& s1, std::vector<Sample>* 
   }
 }
 
+SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainConfig& cfg);
+
+// Fine-stage samples of one image: up to cfg.fine_samples of its full-resolution band pixels
+// (|coarse logit| < band under the coarse model mc), drawn uniformly with a per-image seed.
+void AddFineSamples(const Labelled& d, const SkyClassifierModel& mc, const TrainConfig& cfg, uint32_t seed,
+                    std::vector<Sample>* out) {
+  const ImageView v{d.bgr.cols, d.bgr.rows, PixelFormat::kBgr8, d.bgr.step[0], d.bgr.data};
+  SkyCoarse c;
+  std::string err;
+  if (!SkyCoarseLogit(v, d.region, mc, &c, &err)) {
+    std::fprintf(stderr, "sky_train: %s: %s\n", d.name.c_str(), err.c_str());
+    std::exit(1);
+  }
+  struct Ctx {
+    const Labelled* d;
+    std::vector<Sample> all;
+  } ctx{&d, {}};
+  VisitFineRows(v, d.region, c, cfg.fine_band,
+                [](const SkyFineRow& r, void* p) {
+                  Ctx& x = *static_cast<Ctx*>(p);
+                  for (int i = 0; i < r.n; ++i) {
+                    Sample s{};
+                    for (int k = 0; k < kSkyFineFeatureCount; ++k) s.x[k] = r.feats[k * r.n + i];
+                    s.y = x.d->truth.at(r.cols[i], r.y) >= 128 ? 1.0f : 0.0f;
+                    x.all.push_back(s);
+                  }
+                },
+                &ctx);
+  std::mt19937 rng(seed);
+  std::shuffle(ctx.all.begin(), ctx.all.end(), rng);
+  if (ctx.all.size() > static_cast<size_t>(cfg.fine_samples)) ctx.all.resize(static_cast<size_t>(cfg.fine_samples));
+  out->insert(out->end(), ctx.all.begin(), ctx.all.end());
+}
+
+// The fine stage learns on out-of-fold coarse maps: each half of the training images is seen
+// through a coarse model trained on the other half, so its inputs are as uncertain as on new images.
+void AddFineStage(const std::vector<const Labelled*>& data, const TrainConfig& cfg, SkyClassifierModel* m) {
+  TrainConfig coarse_cfg = cfg;
+  coarse_cfg.fine_hidden = 0;
+  std::vector<const Labelled*> half[2];
+  for (size_t i = 0; i < data.size(); ++i) half[i % 2].push_back(data[i]);
+  std::vector<Sample> fs;
+  for (int hf = 0; hf < 2; ++hf) {
+    const SkyClassifierModel other = half[1 - hf].empty() ? *m : Train(half[1 - hf], coarse_cfg);
+    for (size_t i = 0; i < half[hf].size(); ++i)
+      AddFineSamples(*half[hf][i], other, cfg, cfg.seed * 7919u + static_cast<uint32_t>(2 * i + hf), &fs);
+  }
+  std::vector<const Sample*> pf;
+  for (const Sample& s : fs) pf.push_back(&s);
+  TrainConfig fcfg = cfg;
+  fcfg.hidden = cfg.fine_hidden;
+  m->fine = TrainMlp(pf, kSkyFineFeatureCount, fcfg);
+  m->fine_band = cfg.fine_band;
+}
+
 // Stage 1 on all training images; stage 2 (optional) on out-of-fold stage-1 maps: the training
 // images are split in two halves, each half's maps come from a stage 1 trained on the other half.
 SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainConfig& cfg) {
@@ -173,7 +236,10 @@ SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainCo
   m.threshold = cfg.threshold;
   m.smooth_kernel = cfg.smooth;
   m.work_radius = cfg.work_radius;
-  if (!cfg.stage2) return m;
+  if (!cfg.stage2) {
+    if (cfg.fine_hidden > 0) AddFineStage(data, cfg, &m);
+    return m;
+  }
   std::vector<const Labelled*> half[2];
   for (size_t i = 0; i < data.size(); ++i) half[i % 2].push_back(data[i]);
   std::vector<Sample> s2;
@@ -184,6 +250,7 @@ SkyClassifierModel Train(const std::vector<const Labelled*>& data, const TrainCo
   std::vector<const Sample*> p2;
   for (const Sample& s : s2) p2.push_back(&s);
   m.stage2 = TrainMlp(p2, F2, cfg);
+  if (cfg.fine_hidden > 0) AddFineStage(data, cfg, &m);
   return m;
 }
 
@@ -196,14 +263,15 @@ std::vector<double> Evaluate(const Labelled& d, const SkyClassifierModel& m, con
   std::vector<float> prob;
   std::string err;
   std::vector<double> ious(kNumThresholds, 0.0);
-  if (!SkyProbability(v, d.region, m, &prob, &err)) {
+  if (!SkyScore(v, d.region, m, &prob, &err)) {
     std::fprintf(stderr, "sky_train: %s: %s\n", d.name.c_str(), err.c_str());
     return ious;
   }
   for (int t = 0; t < kNumThresholds; ++t) {
     Mask pred;
     pred.Reset(d.bgr.cols, d.bgr.rows);
-    for (size_t i = 0; i < prob.size(); ++i) pred.data[i] = prob[i] >= kThresholds[t] ? 255 : 0;
+    const float tl = std::log(kThresholds[t] / (1.0f - kThresholds[t]));  // SkyScore is a logit
+    for (size_t i = 0; i < prob.size(); ++i) pred.data[i] = prob[i] >= tl ? 255 : 0;
     for (size_t i = 0; i < prob.size(); ++i)
       if (!d.region.Contains(static_cast<int>(i % pred.width), static_cast<int>(i / pred.width))) pred.data[i] = 0;
     RemoveSmallSkyComponents(&pred, d.region, m.min_component);
@@ -228,9 +296,21 @@ int ThresholdIndex(float t) {
   return -1;
 }
 
+std::string FormatFloat(float v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+constexpr int kNoDataExit = 77;  // the CTest SKIP_RETURN_CODE of the leave-one-image-out test
+
 void Usage(FILE* f) {
   std::fprintf(f, "usage: sky_train --images DIR --masks DIR [--out FILE] [--hidden N] [--epochs N] [--samples N]\n"
-                  "                 [--seed N] [--threshold P] [--smooth K] [--work-radius PX] [--stage2] [--no-cv] [--dump DIR]\n"
+                  "                 [--seed N] [--threshold P] [--smooth K] [--work-radius PX] [--stage2]\n"
+                  "                 [--fine-hidden N] [--fine-band L] [--fine-samples N] [--no-cv] [--dump DIR]\n"
+                  "                 [--min-loo IOU] [--compare FILE]\n"
+                  "  --min-loo IOU  exit 1 if the leave-one-image-out mean IoU is below IOU\n"
+                  "  --compare FILE exit 1 unless the model written to --out equals FILE byte for byte\n"
                   "  --dump DIR  write each held-out image's error map (160 hit, 255 false sky, 60 missed sky)\n");
 }
 
@@ -241,6 +321,8 @@ int main(int argc, char** argv) {
   TrainConfig cfg;
   int samples = 30000;
   bool cv_on = true;
+  double min_loo = -1.0;  // --min-loo: exit 1 if the leave-one-image-out mean IoU is lower
+  std::string compare;    // --compare: exit 1 unless the written model equals this file byte for byte
   std::string dump;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -262,7 +344,12 @@ int main(int argc, char** argv) {
     else if (a == "--smooth") cfg.smooth = std::atoi(next());
     else if (a == "--work-radius") cfg.work_radius = std::atoi(next());
     else if (a == "--no-cv") cv_on = false;
+    else if (a == "--min-loo") min_loo = std::atof(next());
+    else if (a == "--compare") compare = next();
     else if (a == "--stage2") cfg.stage2 = true;
+    else if (a == "--fine-hidden") cfg.fine_hidden = std::atoi(next());
+    else if (a == "--fine-band") cfg.fine_band = static_cast<float>(std::atof(next()));
+    else if (a == "--fine-samples") cfg.fine_samples = std::atoi(next());
     else if (a == "--dump") dump = next();
     else if (a == "--help") {
       Usage(stdout);
@@ -276,6 +363,10 @@ int main(int argc, char** argv) {
   if (images.empty() || masks.empty()) {
     Usage(stderr);
     return 2;
+  }
+  if (!fs::is_directory(images) || !fs::is_directory(masks)) {
+    std::fprintf(stderr, "sky_train: no labelled data: %s or %s is not a directory\n", images.c_str(), masks.c_str());
+    return kNoDataExit;
   }
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(images)) {
@@ -307,8 +398,9 @@ int main(int argc, char** argv) {
       return 1;
     }
     // Labels at the work scale: the share of sky in each work pixel's footprint, >= 0.5.
-    cv::Mat small_mask = mk;
-    if (work.width != mk.cols) cv::resize(mk, small_mask, cv::Size(work.width, work.height), 0, 0, cv::INTER_AREA);
+    std::vector<uint8_t> small_bytes;
+    BoxDownsample(mk.data, mk.cols, mk.rows, mk.step[0], 1, work.factor, &small_bytes);
+    const cv::Mat small_mask(work.height, work.width, CV_8UC1, small_bytes.data());
     const SkyFeatureImage& fi = work.features;
     std::uniform_int_distribution<int> ux(0, work.width - 1), uy(0, work.height - 1);
     const int want = std::min<long>(samples, static_cast<long>(work.region.Area()));
@@ -328,15 +420,24 @@ int main(int argc, char** argv) {
   report << "skyclf: " << F1 << " features -> " << cfg.hidden << " ReLU -> logistic"
          << (cfg.stage2 ? "; stage 2 (auto-context, stacked on out-of-fold stage-1 maps): " : "")
          << (cfg.stage2 ? std::to_string(F2) + " inputs -> " + std::to_string(cfg.hidden) + " ReLU -> logistic" : "")
+         << (cfg.fine_hidden > 0 ? "; fine stage at full resolution where |coarse logit| < " + FormatFloat(cfg.fine_band) +
+                                       " (stacked on out-of-fold coarse maps): " + std::to_string(kSkyFineFeatureCount) +
+                                       " inputs -> " + std::to_string(cfg.fine_hidden) + " ReLU -> logistic"
+                                 : std::string())
          << "; trained by tools/sky_train\n";
   report << "command: sky_train --images " << images << " --masks " << masks << " --hidden " << cfg.hidden
          << " --epochs " << cfg.epochs << " --samples " << samples << " --seed " << cfg.seed << " --threshold "
-         << cfg.threshold << " --smooth " << cfg.smooth << " --work-radius " << cfg.work_radius << (cfg.stage2 ? " --stage2" : "") << "\n";
+         << cfg.threshold << " --smooth " << cfg.smooth << " --work-radius " << cfg.work_radius << (cfg.stage2 ? " --stage2" : "");
+  if (cfg.fine_hidden > 0)
+    report << " --fine-hidden " << cfg.fine_hidden << " --fine-band " << cfg.fine_band << " --fine-samples "
+           << cfg.fine_samples;
+  report << "\n";
   const int ti = ThresholdIndex(cfg.threshold);
   if (ti < 0) {
     std::fprintf(stderr, "sky_train: --threshold must be one of 0.35 0.40 ... 0.65\n");
     return 2;
   }
+  double loo_mean = -1.0;
   if (cv_on) {
     std::vector<double> sum(kNumThresholds, 0.0);
     report << "leave-one-image-out IoU (inside the inscribed circle, threshold " << cfg.threshold << "):";
@@ -357,6 +458,7 @@ int main(int argc, char** argv) {
     std::snprintf(buf, sizeof(buf), "\nleave-one-image-out mean IoU %.4f over %zu images", sum[ti] / data.size(),
                   data.size());
     report << buf << "\nLOIO mean IoU by threshold:";
+    loo_mean = sum[ti] / data.size();
     std::printf("LOIO mean IoU %.4f\nLOIO mean IoU by threshold:", sum[ti] / data.size());
     for (int t = 0; t < kNumThresholds; ++t) {
       std::snprintf(buf, sizeof(buf), " %.2f:%.4f", kThresholds[t], sum[t] / data.size());
@@ -370,7 +472,15 @@ int main(int argc, char** argv) {
   for (const auto& d : data) all.push_back(&d);
   const SkyClassifierModel m = Train(all, cfg);
   double train_sum = 0;
-  for (const auto& d : data) train_sum += Evaluate(d, m)[ti];
+  std::string train_each = "training-set IoU (the shipped model's own predictions; tests/estimator/sky checks the C++ inference reproduces them):";
+  for (const auto& d : data) {
+    const double iou = Evaluate(d, m)[ti];
+    train_sum += iou;
+    char b[64];
+    std::snprintf(b, sizeof(b), " %s=%.6f", d.name.substr(0, 6).c_str(), iou);
+    train_each += b;
+  }
+  report << train_each << "\n";
   std::printf("training-set mean IoU %.4f (optimistic; see LOIO above)\n", train_sum / data.size());
   if (!out.empty()) {
     std::ofstream os(out);
@@ -381,7 +491,40 @@ int main(int argc, char** argv) {
     char buf[96];
     std::snprintf(buf, sizeof(buf), "training-set mean IoU %.4f (optimistic)", train_sum / data.size());
     WriteSkyClassifier(m, os, report.str() + buf);
+    os.close();
     std::printf("wrote %s\n", out.c_str());
   }
-  return 0;
+  int rc = 0;
+  if (!compare.empty()) {
+    auto slurp = [](const std::string& p, std::vector<std::string>* lines) {
+      std::ifstream in(p);
+      std::string l;
+      while (std::getline(in, l)) lines->push_back(l);
+      return static_cast<bool>(in.eof());
+    };
+    std::vector<std::string> a, b;
+    if (out.empty() || !slurp(out, &a) || !slurp(compare, &b)) {
+      std::fprintf(stderr, "sky_train: --compare needs --out and two readable files (%s, %s)\n", out.c_str(),
+                   compare.c_str());
+      return 1;
+    }
+    for (size_t i = 0; i < std::max(a.size(), b.size()); ++i)
+      if (i >= a.size() || i >= b.size() || a[i] != b[i]) {
+        std::fprintf(stderr, "sky_train: regenerated model %s differs from %s at line %zu: retrain and commit it\n",
+                     out.c_str(), compare.c_str(), i + 1);
+        rc = 1;
+        break;
+      }
+    if (rc == 0) std::printf("regenerated model equals %s\n", compare.c_str());
+  }
+  if (min_loo >= 0.0) {
+    if (!cv_on || loo_mean < min_loo) {
+      std::fprintf(stderr, "sky_train: leave-one-image-out mean IoU %.4f is below the required %.4f\n", loo_mean,
+                   min_loo);
+      rc = 1;
+    } else {
+      std::printf("leave-one-image-out mean IoU %.4f >= %.4f\n", loo_mean, min_loo);
+    }
+  }
+  return rc;
 }
