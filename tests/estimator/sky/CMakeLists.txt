@@ -6,12 +6,12 @@ skygvins_add_test(sky_test
 
 # skyclf's honest accuracy: the leave-one-image-out protocol of tools/sky_train on the labelled
 # images, with the canonical arguments of the shipped model (tools/sky_train/skyclf.args). Fails if
-# the mean held-out IoU is below 0.90, or if retraining does not reproduce
-# estimator/sky/trained/skyclf.txt byte for byte. Skips (77) when ../shared/data is missing.
+# the mean held-out IoU is below 0.90. Skips (77) when ../shared/data is missing. Byte-exact
+# regeneration of estimator/sky/trained/skyclf.txt (add `--compare FILE`) holds on one CPU family
+# only (OpenCV dispatches its float filters by CPU), so CI, which may run elsewhere, does not assert it.
 file(STRINGS ${PROJECT_SOURCE_DIR}/tools/sky_train/skyclf.args SKYCLF_TRAIN_ARGS)
 add_test(NAME sky_train.leave_one_image_out
   COMMAND $<TARGET_FILE:sky_train> ${SKYCLF_TRAIN_ARGS} --min-loo 0.90
-          --out ${CMAKE_CURRENT_BINARY_DIR}/skyclf_regenerated.txt
-          --compare ${PROJECT_SOURCE_DIR}/estimator/sky/trained/skyclf.txt)
+          --out ${CMAKE_CURRENT_BINARY_DIR}/skyclf_regenerated.txt)
 set_tests_properties(sky_train.leave_one_image_out PROPERTIES
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS "unit;accuracy")

@@ -161,7 +161,9 @@ TEST(SkyClassifier, InferenceReproducesTrainerPredictions) {
     ASSERT_TRUE(r.ok()) << li.name << ": " << r.reason;
     const std::string id = li.name.substr(0, 6);
     ASSERT_TRUE(want.count(id)) << id;
-    EXPECT_NEAR(SkyIou(r.sky, testing::ToMask(li.mask), region), want[id], 6e-7) << li.name;
+    // Same machine: equal to the 6 printed decimals. The margin (about 100 of ~800k circle pixels)
+    // covers OpenCV's CPU-dispatched float box filters moving boundary pixels on another CPU.
+    EXPECT_NEAR(SkyIou(r.sky, testing::ToMask(li.mask), region), want[id], 2e-4) << li.name;
   }
 }
 
