@@ -4,6 +4,7 @@
 #include <chrono>
 #include <ctime>
 #include <map>
+#include <stdexcept>
 
 #include "estimator/camera/camera_model.h"
 #include "estimator/vio/camera_adapter.h"
@@ -58,6 +59,41 @@ bool OptionsFromDataset(const dataset::DatasetInfo& info, vio::VioOptions* o, st
   return true;
 }
 
+bool ApplyOverride(const std::string& kv, vio::VioOptions* o, std::string* error) {
+  const size_t eq = kv.find('=');
+  const std::string key = kv.substr(0, eq);
+  double v = 0.0;
+  try {
+    size_t used = 0;
+    if (eq == std::string::npos) throw std::invalid_argument("no '='");
+    v = std::stod(kv.substr(eq + 1), &used);
+    if (used != kv.size() - eq - 1) throw std::invalid_argument("trailing characters");
+  } catch (const std::exception&) {
+    *error = "--set '" + kv + "': expected key=number";
+    return false;
+  }
+  const std::map<std::string, double*> dbl = {
+      {"keyframe_parallax_px", &o->keyframe_parallax_px}, {"focal_for_info", &o->focal_for_info},
+      {"reprojection_sigma_px", &o->reprojection_sigma_px}, {"cauchy_scale", &o->cauchy_scale},
+      {"max_solver_time_s", &o->max_solver_time_s}, {"acc_n", &o->imu.acc_n}, {"gyr_n", &o->imu.gyr_n},
+      {"acc_w", &o->imu.acc_w}, {"gyr_w", &o->imu.gyr_w}};
+  const std::map<std::string, int*> ints = {{"window_size", &o->window_size},
+                                            {"keyframe_min_tracks", &o->keyframe_min_tracks},
+                                            {"max_iterations", &o->max_iterations}};
+  if (auto it = dbl.find(key); it != dbl.end()) *it->second = v;
+  else if (auto jt = ints.find(key); jt != ints.end()) *jt->second = static_cast<int>(v);
+  else {
+    *error = "--set: unknown key '" + key + "'";
+    return false;
+  }
+  std::string why;
+  if (!o->IsValid(&why)) {
+    *error = "--set '" + kv + "': " + why;
+    return false;
+  }
+  return true;
+}
+
 void Percentiles(std::vector<double> v, double* median, double* p99, double* max) {
   *median = *p99 = *max = 0;
   if (v.empty()) return;
@@ -71,6 +107,8 @@ RunReport RunVio(const dataset::Dataset& data, const RunConfig& config) {
   RunReport rep;
   vio::VioOptions opt;
   if (!OptionsFromDataset(data.info, &opt, &rep.error)) return rep;
+  for (const std::string& kv : config.overrides)
+    if (!ApplyOverride(kv, &opt, &rep.error)) return rep;
   if (config.use_images) {
     rep.error = "image input: the simulator writes no forward-camera images (cam0/tracks.csv only)";
     return rep;
@@ -120,6 +158,7 @@ RunReport RunVio(const dataset::Dataset& data, const RunConfig& config) {
         if (rep.init_time_s < 0) rep.init_time_s = NsToSec(s.t_ns - t0);
         const auto st = est.NewestState();
         rep.trajectory.push_back({st->t_ns, st->p_w_b, st->q_w_b});
+        rep.states.push_back(*st);
       }
     }
   }

@@ -12,12 +12,15 @@ namespace skygvins::vio_bench {
 struct RunConfig {
   double max_seconds = 0.0;  // 0: whole dataset
   bool use_images = false;   // not supported by the simulator yet (tracks only)
+  // "key=value" overrides of VioOptions applied after dataset.yaml (see ApplyOverride).
+  std::vector<std::string> overrides;
 };
 
 struct RunReport {
   bool ok = false;
   std::string error;
   std::vector<dataset::StampedPose> trajectory;  // newest window state after every frame
+  std::vector<vio::WindowState> states;          // the same states with velocity and biases
   std::vector<vio::SolveTiming> timings;
   vio::VioHealth health;
   double data_seconds = 0.0;   // span of the fed data
@@ -30,6 +33,10 @@ struct RunReport {
 
 // Options from dataset.yaml (extrinsics, IMU noise, gravity) on top of the defaults.
 bool OptionsFromDataset(const dataset::DatasetInfo& info, vio::VioOptions* options, std::string* error);
+// Applies one "key=value" override (keys: window_size, keyframe_parallax_px, keyframe_min_tracks,
+// focal_for_info, reprojection_sigma_px, cauchy_scale, max_iterations, max_solver_time_s,
+// acc_n, gyr_n, acc_w, gyr_w). False with *error naming the key or value otherwise.
+bool ApplyOverride(const std::string& kv, vio::VioOptions* options, std::string* error);
 RunReport RunVio(const dataset::Dataset& data, const RunConfig& config);
 // "median p99 max" of a list of values.
 void Percentiles(std::vector<double> v, double* median, double* p99, double* max);

@@ -1,5 +1,6 @@
 // vio_run: runs the VIO estimator over a dataset folder as fast as it can.
-//   vio_run --dataset DIR --out est.tum [--timing timing.csv] [--max-seconds S]
+//   vio_run --dataset DIR --out est.tum [--timing timing.csv] [--states states.csv] [--max-seconds S]
+//           [--set key=value]...
 // Prints ATE (SE3/Sim3, and as % of distance), resets, and per-frame time median/p99.
 #include <cstdio>
 #include <cstdlib>
@@ -12,7 +13,7 @@
 using namespace skygvins;
 
 int main(int argc, char** argv) {
-  std::string dir, out, timing_path;
+  std::string dir, out, timing_path, states_path;
   vio_bench::RunConfig cfg;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -28,9 +29,11 @@ int main(int argc, char** argv) {
     else if (a == "--timing") timing_path = next();
     else if (a == "--max-seconds") cfg.max_seconds = std::atof(next().c_str());
     else if (a == "--images") cfg.use_images = true;
+    else if (a == "--set") cfg.overrides.push_back(next());
+    else if (a == "--states") states_path = next();
     else {
       std::cerr << "vio_run: unknown argument '" << a << "'\nusage: vio_run --dataset DIR --out est.tum "
-                   "[--timing timing.csv] [--max-seconds S] [--images]\n";
+                   "[--timing timing.csv] [--states states.csv] [--max-seconds S] [--images] [--set key=value]...\n";
       return 2;
     }
   }
@@ -52,6 +55,18 @@ int main(int argc, char** argv) {
   if (!out.empty() && !dataset::WriteTum(out, rep.trajectory, &err)) {
     std::cerr << "vio_run: " << err << "\n";
     return 1;
+  }
+  if (!states_path.empty()) {
+    // Newest state after every frame: velocity and biases, to compare with imu_bias_truth.csv.
+    std::ofstream f(states_path);
+    f << "t_ns,vx,vy,vz,ba_x,ba_y,ba_z,bg_x,bg_y,bg_z\n";
+    for (const auto& s : rep.states)
+      f << s.t_ns << ',' << s.v_w.x() << ',' << s.v_w.y() << ',' << s.v_w.z() << ',' << s.ba.x() << ',' << s.ba.y()
+        << ',' << s.ba.z() << ',' << s.bg.x() << ',' << s.bg.y() << ',' << s.bg.z() << '\n';
+    if (!f) {
+      std::cerr << "vio_run: cannot write " << states_path << "\n";
+      return 1;
+    }
   }
   if (!timing_path.empty()) {
     std::ofstream t(timing_path);

@@ -222,7 +222,8 @@ SfmResult SolveWindowSfm(const FeatureManager& fm, int num_frames, double focal_
   }
   ceres::Solver::Options sopts;
   sopts.linear_solver_type = ceres::DENSE_SCHUR;
-  sopts.max_solver_time_in_seconds = 0.2;  // VINS-Mono initial_sfm budget
+  // VINS-Mono caps this solve at 0.2 s wall clock; we cap iterations only, so initialization does
+  // not depend on machine load.
   sopts.max_num_iterations = 50;
   sopts.num_threads = 1;
   ceres::Solver::Summary summary;

@@ -54,9 +54,23 @@ double ThreadCpuMs() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
+// Pixels per unit of the normalized plane at the image centre (x direction), from the model
+// itself so that every camera model works; VINS-Mono's nominal 460 px without a usable model.
+static double CameraFocalPx(const CameraProjection* cam) {
+  constexpr double kVinsFocal = 460.0;  // VINS-Mono FOCAL_LENGTH
+  if (!cam || cam->width() < 2 || cam->height() < 2) return kVinsFocal;
+  const Eigen::Vector2d c(0.5 * cam->width(), 0.5 * cam->height());
+  Eigen::Vector3d a, b;
+  if (!cam->Lift(c, &a) || !cam->Lift(c + Eigen::Vector2d(1.0, 0.0), &b) || !(a.z() > 0) || !(b.z() > 0))
+    return kVinsFocal;
+  const double d = (b.head<2>() / b.z() - a.head<2>() / a.z()).norm();
+  return (std::isfinite(d) && d > 1e-6) ? 1.0 / d : kVinsFocal;
+}
+
 VioEstimator::Impl::Impl(const VioOptions& options, std::shared_ptr<const CameraProjection> camera)
     : opt_(options), camera_(std::move(camera)), fm_(options.window_size) {
   options_ok_ = opt_.IsValid(&options_error_);
+  if (!(opt_.focal_for_info > 0.0)) opt_.focal_for_info = CameraFocalPx(camera_.get());
   N_ = opt_.window_size;
   R_b_c_ = opt_.q_b_c.normalized().toRotationMatrix();
   p_b_c_ = opt_.p_b_c;

@@ -44,11 +44,13 @@ bool VioOptions::IsValid(std::string* why) const {
   if (window_size < 4 || window_size > 50) return fail("window_size", window_size, "needs 4..50");
   if (!Positive(keyframe_parallax_px)) return fail("keyframe_parallax_px", keyframe_parallax_px, "needs > 0");
   if (keyframe_min_tracks < 0) return fail("keyframe_min_tracks", keyframe_min_tracks, "needs >= 0");
-  if (!Positive(focal_for_info)) return fail("focal_for_info", focal_for_info, "needs > 0");
+  if (!(focal_for_info >= 0.0) || !std::isfinite(focal_for_info))
+    return fail("focal_for_info", focal_for_info, "needs >= 0 (0 = from the camera model)");
   if (!Positive(reprojection_sigma_px)) return fail("reprojection_sigma_px", reprojection_sigma_px, "needs > 0");
   if (!Positive(cauchy_scale)) return fail("cauchy_scale", cauchy_scale, "needs > 0");
   if (max_iterations < 1) return fail("max_iterations", max_iterations, "needs >= 1");
-  if (!Positive(max_solver_time_s)) return fail("max_solver_time_s", max_solver_time_s, "needs > 0");
+  if (!(max_solver_time_s >= 0.0) || !std::isfinite(max_solver_time_s))
+    return fail("max_solver_time_s", max_solver_time_s, "needs >= 0 (0 = no wall-clock budget)");
   if (!Positive(bias_reintegrate_acc)) return fail("bias_reintegrate_acc", bias_reintegrate_acc, "needs > 0");
   if (!Positive(bias_reintegrate_gyr)) return fail("bias_reintegrate_gyr", bias_reintegrate_gyr, "needs > 0");
   if (!Positive(max_imu_gap_s)) return fail("max_imu_gap_s", max_imu_gap_s, "needs > 0");

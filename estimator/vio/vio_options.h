@@ -41,11 +41,17 @@ struct VioOptions {
   int window_size = 10;             // keyframes (window holds window_size + 1 states)
   double keyframe_parallax_px = 10.0;  // GVINS MIN_PARALLAX
   int keyframe_min_tracks = 20;     // fewer tracked features than this -> keyframe (VINS-Mono)
-  double focal_for_info = 460.0;    // px, VINS-Mono FOCAL_LENGTH: scales parallax and info
+  // Focal length (px) that converts pixel thresholds and the pixel sigma to the normalized
+  // plane. 0 (default) = the camera's own focal length at the image centre; without a camera
+  // model, VINS-Mono's nominal FOCAL_LENGTH 460.
+  double focal_for_info = 0.0;
   double reprojection_sigma_px = 1.5;  // VINS-Mono sqrt_info = FOCAL_LENGTH / 1.5
   double cauchy_scale = 1.0;        // robust loss on vision (GVINS)
   int max_iterations = 8;           // GVINS
-  double max_solver_time_s = 0.04;  // GVINS budget
+  // Wall-clock budget per window solve. 0 (default) = none: the solve is capped by
+  // max_iterations only, so a run is reproducible and independent of machine load. A real-time
+  // deployment may set GVINS's 0.04 s; results then depend on CPU load.
+  double max_solver_time_s = 0.0;
   double bias_reintegrate_acc = 0.10;  // re-integrate when |Δba| exceeds (VINS-Mono repropagate)
   double bias_reintegrate_gyr = 0.01;  // rad/s
   double max_imu_gap_s = 0.5;       // never integrate across a longer gap (reset instead)

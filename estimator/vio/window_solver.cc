@@ -108,7 +108,7 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
   so.linear_solver_type = ceres::DENSE_SCHUR;
   so.trust_region_strategy_type = ceres::DOGLEG;  // VINS-Mono / GVINS
   so.max_num_iterations = opt_.max_iterations;
-  so.max_solver_time_in_seconds = opt_.max_solver_time_s;
+  if (opt_.max_solver_time_s > 0.0) so.max_solver_time_in_seconds = opt_.max_solver_time_s;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;

@@ -149,7 +149,30 @@ TEST_P(SppVsRtklib, GpsGalileoAgreeToTheMillimetre) {
 }
 
 // The position RTKLIB's variance convention gives, from our solution `s` (see the file comment).
-Eigen::Vector3d RtklibPrediction(const SppSolution& s) {
+struct ChiSquare {
+  double stat = 0;
+  int dof = 0;
+};
+
+// Chi-square quantile at probability 0.999: bisection on the CDF, the regularized lower incomplete
+// gamma P(dof/2, x/2) by its power series. RTKLIB tabulates these quantiles to 0.1.
+double ChiSquareCdf(double x, int dof) {
+  const double a = 0.5 * dof, y = 0.5 * x;
+  if (y <= 0) return 0.0;
+  double term = 1.0 / a, sum = term;
+  for (int n = 1; n < 1000 && term > 1e-16 * sum; ++n) sum += (term *= y / (a + n));
+  return std::exp(-y + a * std::log(y) - std::lgamma(a)) * sum;
+}
+double ChiSquare999(int dof) {
+  double lo = 0.0, hi = 10.0 * dof + 50.0;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (ChiSquareCdf(mid, dof) < 0.999 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+Eigen::Vector3d RtklibPrediction(const SppSolution& s, ChiSquare* chi2 = nullptr) {
   std::vector<const SatSolution*> used;
   for (const SatSolution& ss : s.sats)
     if (ss.reason == SatReason::kUsed) used.push_back(&ss);
@@ -176,6 +199,13 @@ Eigen::Vector3d RtklibPrediction(const SppSolution& s) {
   }
   const Eigen::MatrixXd A = H.transpose() * w.asDiagonal() * H;
   const Eigen::VectorXd dx = A.ldlt().solve(H.transpose() * (w.asDiagonal() * r));
+  if (chi2) {
+    // rnx2rtkp's validation (valsol): sum of squared weighted post-fit residuals against the
+    // chi-square quantile at 0.999 for n - (3 + systems) degrees of freedom.
+    const Eigen::VectorXd post = r - H * dx;
+    chi2->stat = post.dot(w.asDiagonal() * post);
+    chi2->dof = n - ncol;
+  }
   return s.p_ecef + dx.head<3>();
 }
 
@@ -183,7 +213,12 @@ TEST_P(SppVsRtklib, AllSystemsAgreeOnceRtklibIonoVarianceIsApplied) {
   const auto rtk = RunRnx2rtkp(paths_, 1 + 4 + 8 + 32, "GREC");
   const auto ours = RunSkygvinsSpp(paths_, "GREC", "GREC");
   ASSERT_GT(rtk.size(), 100u);
-  ExpectSameEpochs(ours, rtk, GetParam());
+  // Epochs only we solved must be exactly those RTKLIB's own validation rejects under its variance
+  // convention (checked below from the per-satellite terms); every other epoch both solve.
+  std::map<int64_t, Eigen::Vector3d> ours_rtk_valid = ours;
+  std::vector<int64_t> only_ours;
+  for (const auto& [k, x] : ours)
+    if (!rtk.count(k)) only_ours.push_back(k);
 
   // The same solutions from the library (seeded like the command: previous valid solution), for the
   // per-satellite terms the CSV does not carry.
@@ -212,6 +247,17 @@ TEST_P(SppVsRtklib, AllSystemsAgreeOnceRtklibIonoVarianceIsApplied) {
     prev = s.p_ecef;
     have_prev = true;
     const int64_t k = Key(e.time.gpst_ns());
+    if (std::find(only_ours.begin(), only_ours.end(), k) != only_ours.end()) {
+      ChiSquare chi;
+      RtklibPrediction(s, &chi);
+      const double q = ChiSquare999(chi.dof);
+      std::printf("%s epoch %lld solved only by us: RTKLIB-variance chi-square %.2f vs 0.999 quantile %.2f (dof %d)\n",
+                  GetParam(), static_cast<long long>(k), chi.stat, q, chi.dof);
+      EXPECT_GT(chi.stat, q + 0.05) << GetParam() << " epoch " << k
+                                     << ": only ours solved it, but RTKLIB's validation would pass it";
+      ours_rtk_valid.erase(k);
+      continue;
+    }
     auto it_o = ours.find(k);
     auto it_r = rtk.find(k);
     if (it_o == ours.end() || it_r == rtk.end()) continue;  // reported by ExpectSameEpochs
@@ -225,7 +271,8 @@ TEST_P(SppVsRtklib, AllSystemsAgreeOnceRtklibIonoVarianceIsApplied) {
     ++compared;
   }
   ASSERT_TRUE(err.message.empty()) << err.ToString();
-  EXPECT_EQ(compared, static_cast<int>(ours.size()));
+  ExpectSameEpochs(ours_rtk_valid, rtk, GetParam());
+  EXPECT_EQ(compared, static_cast<int>(ours_rtk_valid.size()));
   std::printf("%s GREC: %d epochs, worst 3D difference to rnx2rtkp %.4f m raw, %.4f m with RTKLIB's iono "
               "variance\n",
               GetParam(), compared, worst_raw, worst_pred);

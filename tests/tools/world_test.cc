@@ -1,6 +1,7 @@
 // Ray casting against boxes and trees, facades, scenarios and the trajectory model.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tools/sim/scenario.h"
@@ -115,7 +116,8 @@ TEST(Trajectory, SmoothDriveableAndConsistentDerivatives) {
   TrajectoryOptions o;
   o.speed_mps = p.speed_mps;
   const Trajectory tr(r, 300, o);
-  double max_speed = 0, max_acc = 0, max_rate = 0;
+  double max_speed = 0, max_acc = 0, max_rate = 0, max_slip_deg = 0;
+  double min_cruise = 1e9, max_cruise = 0;
   const double h = 1e-4;
   for (double t = 0.01; t < 299.9; t += 0.37) {
     const TrajectoryState s = tr.At(t), s1 = tr.At(t + h), s0 = tr.At(t - h);
@@ -129,9 +131,18 @@ TEST(Trajectory, SmoothDriveableAndConsistentDerivatives) {
     const Eigen::Matrix3d dR = (s1.q_w_b.toRotationMatrix() - s0.q_w_b.toRotationMatrix()) / (2 * h);
     const Eigen::Matrix3d W = s.q_w_b.toRotationMatrix().transpose() * dR;
     EXPECT_LT((Eigen::Vector3d(W(2, 1), W(0, 2), W(1, 0)) - s.omega_b).norm(), 1e-5) << t;
-    // The body x axis points along the velocity (no side slip).
-    EXPECT_NEAR((s.q_w_b * Eigen::Vector3d::UnitX()).dot(s.v_w.normalized()), 1.0, 1e-9);
+    // The body x axis points along the velocity up to the body sway (pitch sway <= 0.45 deg).
+    const double c = std::clamp((s.q_w_b * Eigen::Vector3d::UnitX()).dot(s.v_w.normalized()), -1.0, 1.0);
+    max_slip_deg = std::max(max_slip_deg, std::acos(c) * 180.0 / M_PI);
+    if (t > o.ramp_s) {
+      min_cruise = std::min(min_cruise, s.v_w.norm());
+      max_cruise = std::max(max_cruise, s.v_w.norm());
+    }
   }
+  EXPECT_LT(max_slip_deg, 0.5);
+  EXPECT_GT(max_slip_deg, 0.2);              // the body does sway
+  EXPECT_LT(min_cruise, 0.9 * p.speed_mps);  // the speed varies around the cruise speed
+  EXPECT_GT(max_cruise, 1.1 * p.speed_mps);
   EXPECT_LT(max_speed, 1.3 * p.speed_mps);  // ground-robot speeds
   EXPECT_LT(max_acc, 2.0);                   // m/s^2, gentle
   EXPECT_LT(max_rate, 1.0);                  // rad/s

@@ -57,11 +57,14 @@ ForwardCameraSim::ForwardCameraSim(const World& world, const Trajectory& traj, c
     carry = 0;
     const Eigen::Vector3d fwd = s.v_w.normalized();
     const Eigen::Vector3d left = Eigen::Vector3d::UnitZ().cross(fwd).normalized();
+    // Road-surface normal: perpendicular to the slope (on a ramp a vertical normal would make
+    // the road ahead face away from a camera climbing it).
+    const Eigen::Vector3d up = fwd.cross(left).normalized();
     const int n = static_cast<int>(std::round(16.0 * step * opt.ground_density));
     for (int k = 0; k < n; ++k) {
       Eigen::Vector3d p = s.p_w + left * rng_.Uniform(-8, 8) + fwd * rng_.Uniform(-0.5, 0.5);
       p.z() -= 0.5;
-      AddLandmark(p, Eigen::Vector3d::UnitZ());
+      AddLandmark(p, up);
     }
   }
   // 2-D grid over the landmarks.

@@ -61,6 +61,6 @@ class Rng {
 };
 
 // Independent streams per sensor so that changing one sensor's rate leaves the others unchanged.
-enum class RngStream : uint64_t { kWorld = 1, kRoute, kImu, kCamera, kGnss, kOrbits, kSky, kClock };
+enum class RngStream : uint64_t { kWorld = 1, kRoute, kImu, kCamera, kGnss, kOrbits, kSky, kClock, kMotion };
 
 }  // namespace skygvins::sim

@@ -139,7 +139,11 @@ void CityRoute(const ScenarioParams& p, Rng& rng, double length_m, Route* r) {
 void BuildBridge(const ScenarioParams& p, Rng& rng, double length_m, World* w, Route* r) {
   // Deck 10 m above the ground from x = 60 to 300 m, ramps of 60 m at each end, two pylons.
   const double deck_z = 10.0, x_ramp0 = 0, x_deck0 = 60, x_deck1 = 300, x_ramp1 = 360;
-  w->AddBox({{x_deck0, -7, deck_z - 0.8}, {x_deck1, 7, deck_z}, ObjectKind::kStructure, 0.55f, 1});
+  // The deck slab stops 8 m short of each ramp, where the rounded vertical curve of the road
+  // begins: the ramps are not modelled as geometry, and a slab edge at the slope break would
+  // hide the descending road (and everything beyond) from the forward camera, leaving it
+  // nothing to track for seconds, which no real bridge end does.
+  w->AddBox({{x_deck0 + 8, -7, deck_z - 0.8}, {x_deck1 - 8, 7, deck_z}, ObjectKind::kStructure, 0.55f, 1});
   for (double x : {140.0, 220.0}) w->AddBox({{x - 1.0, -0.8, 0}, {x + 1.0, 0.8, 48}, ObjectKind::kStructure, 0.6f, 2});
   // Railings (1.1 m) along both deck edges, in 10 m panels.
   for (double x = x_deck0; x < x_deck1; x += 10)

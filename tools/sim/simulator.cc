@@ -102,6 +102,7 @@ bool RunSimulation(const SimOptions& options, std::string* error) {
   BuildScenario(sp, opt.seed, opt.duration_s * sp.speed_mps + 100, &world, &route);
   TrajectoryOptions topt;
   topt.speed_mps = sp.speed_mps;
+  topt.seed = opt.seed;
   const Trajectory traj(route, opt.duration_s, topt);
 
   ImuSim imu(info.imu, opt.seed, opt.noiseless);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tools/sim/rng.h"
+
 namespace skygvins::sim {
 namespace {
 
@@ -53,19 +55,45 @@ Path RoundCorners(const std::vector<Eigen::Vector3d>& w, double corner) {
 Trajectory::Trajectory(const Route& route, double duration_s, const TrajectoryOptions& opt)
     : dt_(opt.knot_dt_s), duration_(duration_s) {
   const Path path = RoundCorners(route.waypoints, opt.corner_m);
-  // Arc length driven by time t: v(t) = v0 + (v1 - v0) * smoothstep(t / ramp), integrated exactly.
-  auto s_of_t = [&](double t) {
+  Rng rng(opt.seed, static_cast<uint64_t>(RngStream::kMotion));
+  const double two_pi = 2.0 * M_PI, deg = M_PI / 180.0;
+  auto wave = [&](double amp, double period_lo, double period_hi) {
+    Wave w;
+    w.amp = amp;
+    w.omega = two_pi / rng.Uniform(period_lo, period_hi);
+    w.phase = rng.Uniform(0.0, two_pi);
+    return w;
+  };
+  const Wave speed_slow = wave(opt.speed_var_slow, 25.0, 40.0), speed_fast = wave(opt.speed_var_fast, 6.0, 10.0);
+  roll_[0] = wave(opt.sway_slow_deg * deg, 1.0, 2.0);
+  roll_[1] = wave(opt.sway_fast_deg * deg, 1.0 / 3.0, 1.0 / 1.5);
+  pitch_[0] = wave(opt.sway_slow_deg * deg, 1.0, 2.0);
+  pitch_[1] = wave(opt.sway_fast_deg * deg, 1.0 / 3.0, 1.0 / 1.5);
+  // Speed: v(t) = [v0 + (v1 - v0) smoothstep(t / ramp)] * (1 + slow(t) + fast(t)), the variation
+  // faded in over the ramp so the start stays gentle; arc length by Simpson integration.
+  auto speed = [&](double t) {
     const double v0 = opt.start_speed_mps, v1 = opt.speed_mps, T = opt.ramp_s;
-    if (t <= 0) return v0 * t;
-    if (t >= T) return v0 * T + (v1 - v0) * T * 0.5 + v1 * (t - T);
-    const double x = t / T;  // integral of 3x^2 - 2x^3 is x^3 - x^4/2
-    return v0 * t + (v1 - v0) * T * (x * x * x - 0.5 * x * x * x * x);
+    const double x = std::clamp(t / T, 0.0, 1.0), ss = x * x * (3 - 2 * x);
+    const double var = speed_slow.amp * std::sin(speed_slow.omega * t + speed_slow.phase) +
+                       speed_fast.amp * std::sin(speed_fast.omega * t + speed_fast.phase);
+    return (v0 + (v1 - v0) * ss) * (1.0 + ss * var);
   };
   const int n = static_cast<int>(std::ceil(duration_s / dt_)) + 4;
   ctrl_.resize(n);
-  // Control point k sits at time (k - 1) * dt, see At().
-  for (int k = 0; k < n; ++k) ctrl_[k] = path.At(s_of_t((k - 1) * dt_));
-  length_m_ = s_of_t(duration_s);
+  // Control point k sits at time (k - 1) * dt, see At(); point 0 (t = -dt) extrapolates back at v0.
+  constexpr int kSub = 16;  // Simpson panels per knot interval
+  double s_acc = 0.0;
+  ctrl_[0] = path.At(-opt.start_speed_mps * dt_);
+  ctrl_[1] = path.At(0.0);
+  for (int k = 2; k < n; ++k) {
+    const double ta = (k - 2) * dt_, h = dt_ / kSub;
+    for (int q = 0; q < kSub; ++q) {
+      const double a = ta + q * h;
+      s_acc += h / 6.0 * (speed(a) + 4.0 * speed(a + 0.5 * h) + speed(a + h));
+    }
+    ctrl_[k] = path.At(s_acc);
+    if ((k - 1) * dt_ <= duration_s) length_m_ = s_acc;
+  }
 }
 
 TrajectoryState Trajectory::At(double t) const {
@@ -95,12 +123,28 @@ TrajectoryState Trajectory::At(double t) const {
   const double yaw_rate = (v.x() * a.y() - v.y() * a.x()) / h2;
   const double h_dot = (v.x() * a.x() + v.y() * a.y()) / h;
   const double pitch_rate = (h * a.z() - v.z() * h_dot) / (h2 + v.z() * v.z());
-  // R_w_b = Rz(yaw) * Ry(-pitch): nose-up pitch rotates forward x towards +z.
+  // R_w_b = Rz(yaw) * Ry(-pitch) * Ry(-sway_pitch) * Rx(sway_roll): nose-up pitch rotates
+  // forward x towards +z; the sway is a small body rotation on top of the path attitude.
   const Eigen::Matrix3d Rz = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const Eigen::Matrix3d R = Rz * Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  s.q_w_b = Eigen::Quaterniond(R);
+  const Eigen::Matrix3d R_path = Rz * Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitY()).toRotationMatrix();
   const Eigen::Vector3d omega_w = yaw_rate * Eigen::Vector3d::UnitZ() - pitch_rate * (Rz * Eigen::Vector3d::UnitY());
-  s.omega_b = R.transpose() * omega_w;
+  double sp = 0, sp_dot = 0, sr = 0, sr_dot = 0;
+  for (const Wave& w : pitch_) {
+    sp += w.amp * std::sin(w.omega * t + w.phase);
+    sp_dot += w.amp * w.omega * std::cos(w.omega * t + w.phase);
+  }
+  for (const Wave& w : roll_) {
+    sr += w.amp * std::sin(w.omega * t + w.phase);
+    sr_dot += w.amp * w.omega * std::cos(w.omega * t + w.phase);
+  }
+  const Eigen::Matrix3d Rp = Eigen::AngleAxisd(-sp, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d Rr = Eigen::AngleAxisd(sr, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Matrix3d R_sway = Rp * Rr;
+  const Eigen::Matrix3d R = R_path * R_sway;
+  s.q_w_b = Eigen::Quaterniond(R);
+  // Body rate: path rate seen through the sway, plus the sway's own rate (Rp then Rr).
+  const Eigen::Vector3d omega_sway = Rr.transpose() * (-sp_dot * Eigen::Vector3d::UnitY()) + sr_dot * Eigen::Vector3d::UnitX();
+  s.omega_b = R_sway.transpose() * (R_path.transpose() * omega_w) + omega_sway;
   return s;
 }
 
