@@ -30,11 +30,19 @@ RUN grep -hv '^\s*#' /tmp/deps/*.txt | sed 's/#.*//; s/\s//g' | grep -v '^$' | s
       && rm -rf /var/lib/apt/lists/*; fi
 # Build arguments after the package layers, so changing them keeps those layers cached.
 ARG JOBS=2
-# Build path; any path works. A ccache directory may be mounted at /ccache during the build
-# (`podman build -v DIR:/ccache`, as tests/deploy/run.sh does) to make rebuilds fast; without it
-# the cache is simply empty. The compiler is identified by content, so a rebuilt build stage
-# (new file times) still hits.
+# Compiler cache. A ccache directory may be mounted at /ccache during the build
+# (`podman build -v DIR:/ccache`); without it the cache is simply empty. tests/deploy/run.sh mounts
+# the host's own ccache and passes the host's layout, so the image build hits what the host's
+# `make test` compiled: ccache keys on the compiler (by default its mtime and size; dpkg installs
+# Debian's gcc-12 with the package's file times, so the same package version matches), on the
+# command line with paths under base_dir made relative, and (hash_dir) on the build directory.
+# SRC_DIR/BUILD_DIR = the host checkout and its build directory, CCACHE_BASE_DIR/HASH_DIR/
+# COMPILER_CHECK = the host's ccache settings (`ccache -k base_dir` ...). Defaults: any path works.
 ARG SRC_DIR=/src
+ARG BUILD_DIR=build
+ARG CCACHE_BASE_DIR=auto
+ARG CCACHE_HASH_DIR=true
+ARG CCACHE_COMPILER_CHECK=mtime
 ARG TARGETS="skygvins-server skygvins skygvins-cli"
 # The project's default build type, the flags CI builds and tests with (-O2 -g; `install -s` strips
 # the debug info below). Release (-O3) trips a GCC 12 false positive (-Werror=restrict in
@@ -42,20 +50,26 @@ ARG TARGETS="skygvins-server skygvins skygvins-cli"
 ARG BUILD_TYPE=RelWithDebInfo
 WORKDIR ${SRC_DIR}
 COPY . .
-RUN export CCACHE_DIR=/ccache CCACHE_BASEDIR=${SRC_DIR} CCACHE_COMPILERCHECK=content \
- && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE}" \
+RUN export CCACHE_DIR=/ccache CCACHE_COMPILERCHECK="${CCACHE_COMPILER_CHECK}" \
+      CCACHE_STATSLOG=/tmp/ccache-stats.log \
+ && if [ "${CCACHE_BASE_DIR}" = auto ]; then export CCACHE_BASEDIR="${SRC_DIR}"; \
+    elif [ -n "${CCACHE_BASE_DIR}" ]; then export CCACHE_BASEDIR="${CCACHE_BASE_DIR}"; fi \
+ && if [ "${CCACHE_HASH_DIR}" = false ]; then export CCACHE_NOHASHDIR=1; else export CCACHE_HASHDIR=1; fi \
+ && cmake -S . -B "${BUILD_DIR}" -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE}" \
       -DSKYGVINS_BUILD_TESTS=OFF -DSKYGVINS_BUILD_BENCH=OFF \
- && cmake --build build -j "${JOBS}" --target ${TARGETS} \
+ && t0=$(date +%s) && cmake --build "${BUILD_DIR}" -j "${JOBS}" --target ${TARGETS} \
+ && echo "compile: $(( $(date +%s) - t0 )) s" \
+ && { ccache --show-log-stats 2>/dev/null | sed -n 's/^/ccache: /p' || true; } \
  && mkdir -p /opt/skygvins/bin /opt/skygvins/lib /opt/skygvins/share/skygvins \
  && for t in ${TARGETS}; do \
-      f="$(find build -type f -name "$t" -perm -u+x | head -1)"; \
+      f="$(find "${BUILD_DIR}" -type f -name "$t" -perm -u+x | head -1)"; \
       test -n "$f" || { echo "no binary for target $t" >&2; exit 1; }; \
       install -s "$f" /opt/skygvins/bin/; \
     done \
  && cp -r web /opt/skygvins/share/skygvins/web \
  && if [ -d proto ]; then mkdir -p /opt/skygvins/share/skygvins/proto \
       && find proto -maxdepth 2 \( -name '*.xml' -o -name '*.yaml' \) -exec cp {} /opt/skygvins/share/skygvins/proto/ \; ; fi \
- && rm -rf build
+ && rm -rf "${BUILD_DIR}" /tmp/ccache-stats.log
 # The shared libraries the programs need that the base image lacks, found by ldd (the closure).
 RUN set -e; cd /opt/skygvins; : > share/skygvins/runtime-packages.txt; \
     ldd bin/* | awk '/=> \//{print $3}' | sort -u | while read -r lib; do \

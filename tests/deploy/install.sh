@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# Installs what the deployment test needs and the normal build does not (kept out of
-# scripts/deps/ on purpose: `make test` must not pull container tooling). No-op when present.
+# Installs what the deployment test needs (scripts/deps/deploy.txt, which `make deps` installs
+# too, plus kubectl when none is present). No-op when present.
 #   podman + runc: run OCI containers without a Docker engine; debootstrap: make the base image
 #   locally (no registry is reachable); docker-compose: validate deploy/compose.yaml;
 #   kubectl: render deploy/k8s with its built-in kustomize (offline, no cluster needed).
 set -euo pipefail
-wanted=(podman runc debootstrap docker-compose)
+mapfile -t wanted < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' "$(dirname "$0")/../../scripts/deps/deploy.txt" | grep -v '^$')
 # kubectl may already come from another package (it then owns /usr/bin/kubectl): keep that one.
 command -v kubectl >/dev/null || wanted+=(kubernetes-client)
 missing=()

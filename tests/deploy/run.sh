@@ -72,10 +72,24 @@ phase "base image"
 
 phase "image build"
 build_opts=(--format docker --network host --build-arg BASE_IMAGE="$base_image" --build-arg JOBS=2)
-# The image build's own compiler cache, kept between runs (the host's ccache cannot be shared:
-# it identifies the compiler by file time, which differs inside the image).
-ccache_dir="${SKYGVINS_IMAGE_CCACHE:-$HOME/.cache/skygvins-image-ccache}"
+# Compiler cache: by default the host's own ccache, shared read-write with the image build. The
+# build stage mirrors the host's layout (source at this checkout's absolute path, build directory
+# BUILD_DIR under it) and ccache settings (base_dir, hash_dir, compiler_check), and installs the
+# same Debian gcc, so it hits what the host's `make test` compiled (and the host then hits what the
+# image compiled). SKYGVINS_IMAGE_CCACHE=DIR uses a separate cache instead (e.g. an empty one to
+# measure a cold build). The cache is only used while building; the image never refers to it.
+ccache_dir="${SKYGVINS_IMAGE_CCACHE:-$(ccache -k cache_dir 2>/dev/null || echo "$HOME/.cache/skygvins-image-ccache")}"
 mkdir -p "$ccache_dir" && build_opts+=(-v "$ccache_dir:/ccache")
+build_dir="${1:-build}"
+case "$build_dir" in
+  /*) build_dir="$(realpath -m --relative-to="$repo" "$build_dir")" ;;
+esac
+case "$build_dir" in ..*|"") build_dir=build ;; esac   # outside the checkout: any name works
+build_opts+=(--build-arg SRC_DIR="$repo" --build-arg BUILD_DIR="$build_dir"
+  --build-arg CCACHE_BASE_DIR="$(ccache -k base_dir 2>/dev/null || true)"
+  --build-arg CCACHE_HASH_DIR="$(ccache -k hash_dir 2>/dev/null || echo true)"
+  --build-arg CCACHE_COMPILER_CHECK="$(ccache -k compiler_check 2>/dev/null || echo mtime)")
+echo "image build: ccache $ccache_dir, source $repo, build dir $build_dir"
 t_build=$(date +%s)
 podman image rm "$image" >/dev/null 2>&1 || true   # untag an older build (its layers stay cached)
 # (podman build has been seen to exit 0 when it was stopped by a signal: the image must exist too.)
@@ -86,7 +100,7 @@ else
   tail -40 "${TMPDIR:-/tmp}/skygvins-deploy-build.log"
   die "podman build (log ${TMPDIR:-/tmp}/skygvins-deploy-build.log)"
 fi
-grep -E '^runtime: ' "${TMPDIR:-/tmp}/skygvins-deploy-build.log" | tail -1 || true
+grep -E '^(runtime|compile|ccache): ' "${TMPDIR:-/tmp}/skygvins-deploy-build.log" || true
 user="$(podman image inspect --format '{{.Config.User}}' "$image")"
 [ "${user%%:*}" = "10001" ] && ok "image runs as non-root user $user" || fail "image user is '$user'"
 hc="$(podman image inspect --format '{{json .Config.Healthcheck}}' "$image")"
