@@ -36,13 +36,16 @@ ARG JOBS=2
 # `make test` compiled: ccache keys on the compiler (by default its mtime and size; dpkg installs
 # Debian's gcc-12 with the package's file times, so the same package version matches), on the
 # command line with paths under base_dir made relative, and (hash_dir) on the build directory.
-# SRC_DIR/BUILD_DIR = the host checkout and its build directory, CCACHE_BASE_DIR/HASH_DIR/
+# SRC_DIR/BUILD_DIR = the host checkout and its build directory, HOST_CCACHE_BASE_DIR/HASH_DIR/
 # COMPILER_CHECK = the host's ccache settings (`ccache -k base_dir` ...). Defaults: any path works.
 ARG SRC_DIR=/src
 ARG BUILD_DIR=build
-ARG CCACHE_BASE_DIR=auto
-ARG CCACHE_HASH_DIR=true
-ARG CCACHE_COMPILER_CHECK=mtime
+ARG HOST_CCACHE_BASE_DIR=auto
+ARG HOST_CCACHE_HASH_DIR=true
+ARG HOST_CCACHE_COMPILER_CHECK=mtime
+# ccache also hashes the locale variables LANG, LC_ALL, LC_CTYPE and LC_MESSAGES (they change the
+# compiler's messages): the host's, as "LANG=C.UTF-8 ..."; empty = none set, as in a bare image.
+ARG HOST_LOCALE=
 ARG TARGETS="skygvins-server skygvins skygvins-cli"
 # The project's default build type, the flags CI builds and tests with (-O2 -g; `install -s` strips
 # the debug info below). Release (-O3) trips a GCC 12 false positive (-Werror=restrict in
@@ -50,11 +53,12 @@ ARG TARGETS="skygvins-server skygvins skygvins-cli"
 ARG BUILD_TYPE=RelWithDebInfo
 WORKDIR ${SRC_DIR}
 COPY . .
-RUN export CCACHE_DIR=/ccache CCACHE_COMPILERCHECK="${CCACHE_COMPILER_CHECK}" \
+RUN export CCACHE_DIR=/ccache CCACHE_COMPILERCHECK="${HOST_CCACHE_COMPILER_CHECK}" \
       CCACHE_STATSLOG=/tmp/ccache-stats.log \
- && if [ "${CCACHE_BASE_DIR}" = auto ]; then export CCACHE_BASEDIR="${SRC_DIR}"; \
-    elif [ -n "${CCACHE_BASE_DIR}" ]; then export CCACHE_BASEDIR="${CCACHE_BASE_DIR}"; fi \
- && if [ "${CCACHE_HASH_DIR}" = false ]; then export CCACHE_NOHASHDIR=1; else export CCACHE_HASHDIR=1; fi \
+ && unset LANG LC_ALL LC_CTYPE LC_MESSAGES && for kv in ${HOST_LOCALE}; do export "$kv"; done \
+ && if [ "${HOST_CCACHE_BASE_DIR}" = auto ]; then export CCACHE_BASEDIR="${SRC_DIR}"; \
+    elif [ -n "${HOST_CCACHE_BASE_DIR}" ]; then export CCACHE_BASEDIR="${HOST_CCACHE_BASE_DIR}"; fi \
+ && if [ "${HOST_CCACHE_HASH_DIR}" = false ]; then export CCACHE_NOHASHDIR=1; else export CCACHE_HASHDIR=1; fi \
  && cmake -S . -B "${BUILD_DIR}" -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE}" \
       -DSKYGVINS_BUILD_TESTS=OFF -DSKYGVINS_BUILD_BENCH=OFF \
  && t0=$(date +%s) && cmake --build "${BUILD_DIR}" -j "${JOBS}" --target ${TARGETS} \

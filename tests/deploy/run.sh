@@ -86,10 +86,13 @@ case "$build_dir" in
 esac
 case "$build_dir" in ..*|"") build_dir=build ;; esac   # outside the checkout: any name works
 build_opts+=(--build-arg SRC_DIR="$repo" --build-arg BUILD_DIR="$build_dir"
-  --build-arg CCACHE_BASE_DIR="$(ccache -k base_dir 2>/dev/null || true)"
-  --build-arg CCACHE_HASH_DIR="$(ccache -k hash_dir 2>/dev/null || echo true)"
-  --build-arg CCACHE_COMPILER_CHECK="$(ccache -k compiler_check 2>/dev/null || echo mtime)")
-echo "image build: ccache $ccache_dir, source $repo, build dir $build_dir"
+  --build-arg HOST_CCACHE_BASE_DIR="$(ccache -k base_dir 2>/dev/null || true)"
+  --build-arg HOST_CCACHE_HASH_DIR="$(ccache -k hash_dir 2>/dev/null || echo true)"
+  --build-arg HOST_CCACHE_COMPILER_CHECK="$(ccache -k compiler_check 2>/dev/null || echo mtime)")
+locale_env=""   # ccache hashes these (see deploy/Dockerfile)
+for v in LANG LC_ALL LC_CTYPE LC_MESSAGES; do [ -z "${!v+x}" ] || locale_env+="$v=${!v} "; done
+build_opts+=(--build-arg HOST_LOCALE="$locale_env")
+echo "image build: ccache $ccache_dir, source $repo, build dir $build_dir, locale: ${locale_env:-none}"
 t_build=$(date +%s)
 podman image rm "$image" >/dev/null 2>&1 || true   # untag an older build (its layers stay cached)
 # (podman build has been seen to exit 0 when it was stopped by a signal: the image must exist too.)
