@@ -149,8 +149,12 @@ try {
   const apiComps = apiHealth.components ? (Array.isArray(apiHealth.components) ? apiHealth.components.map((c) => c.name ?? c.component) : Object.keys(apiHealth.components)) : [];
   check(apiComps.length > 0 && apiComps.every((n) => comps.some((c) => c[0] === n)),
     `health table shows every component of the API (${apiComps.join(', ')})`);
-  const solveSamples = Number(await page.$eval('#ts-solve', (e) => e.dataset.samples || 0));
-  console.log(`info solve-time samples plotted: ${solveSamples}`);
+  // Solve time: the estimator health component's solve_ms, one sample per new pose time.
+  const solveSamples = await until('solve-time samples', async () => {
+    const n = Number(await page.$eval('#ts-solve', (e) => e.dataset.samples || 0));
+    return n >= 2 && n;
+  }).catch(() => Number(0));
+  check(solveSamples >= 2, `solve time plotted live (${solveSamples} samples)`);
 
   // ---- the sky plot against the API, compared at the same epoch
   const tally = (sats, maskValid) => {
@@ -158,7 +162,9 @@ try {
     for (const s of sats) {
       let v = String(s.verdict || 'UNKNOWN').toUpperCase();
       if (!(v in t) || v === 'used') v = 'UNKNOWN';
-      if (v === 'UNKNOWN' && s.in_image === false && maskValid) v = 'OUT_OF_VIEW';  // the dashboard's documented rule
+      // The dashboard's documented rule (web/js/model.js): the sky module's OUT_OF_VIEW, which the
+      // estimator reports as UNKNOWN with in_image false or with the verdict in `detail`.
+      if (v === 'UNKNOWN' && maskValid && (s.in_image === false || /^OUT_OF_VIEW\b/.test(s.detail || ''))) v = 'OUT_OF_VIEW';
       t[v] += 1;
       if (s.used) t.used += 1;
     }

@@ -54,7 +54,7 @@ test('pose: null (non-finite) numbers become null, never NaN', () => {
   assert.equal(p.sigmaH, null);
 });
 
-test('satellites: verdicts kept, unknown strings become UNKNOWN, UNKNOWN outside the image is OUT_OF_VIEW', () => {
+test('satellites: verdicts kept, unknown strings become UNKNOWN, UNKNOWN outside the image (in_image false or detail OUT_OF_VIEW) is OUT_OF_VIEW', () => {
   const s = parseSatellites({
     robot_id: 'r1', t_ns: 5, mask_valid: true, mask_reason: '', satellites: [
       { sat: 'G05', system: 'GPS', prn: 5, az_deg: 10, el_deg: 45, verdict: 'NLOS', used: false, reason: 'NLOS', detail: 'non-sky pixel', cn0_dbhz: 30, residual_m: null },
@@ -64,19 +64,26 @@ test('satellites: verdicts kept, unknown strings become UNKNOWN, UNKNOWN outside
       { sat: 'J03', system: 'QZSS', prn: 3, az_deg: 1, el_deg: 1, verdict: 'UNKNOWN', in_image: false, used: false },
       { sat: 'J04', system: 'QZSS', prn: 4, az_deg: 1, el_deg: 1, verdict: 'UNKNOWN', in_image: true, used: false },
       { sat: 'J05', system: 'QZSS', prn: 5, az_deg: 1, el_deg: 1, verdict: 'NLOS', in_image: false, used: false },
+      // Projected (in_image true) but outside the image: the sky module's verdict in `detail`.
+      { sat: 'G13', system: 'GPS', prn: 13, az_deg: 257, el_deg: 25, verdict: 'UNKNOWN', in_image: true, used: true,
+        reason: 'USED', detail: 'OUT_OF_VIEW (OUTSIDE_IMAGE)' },
+      { sat: 'G14', system: 'GPS', prn: 14, az_deg: 257, el_deg: 25, verdict: 'UNKNOWN', in_image: true, used: false,
+        detail: 'UNKNOWN (NOT_OUT_OF_VIEW)' },
     ],
   });
   assert.equal(s.tNs, 5);
   assert.equal(s.maskValid, true);
   // Without a sky mask nothing is judged: UNKNOWN stays UNKNOWN even outside the image.
   const noMask = parseSatellites({ t_ns: 6, mask_valid: false, mask_reason: 'NO_SKY_IMAGE', satellites: [
-    { sat: 'J03', az_deg: 1, el_deg: 1, verdict: 'UNKNOWN', in_image: false, used: true }] });
+    { sat: 'J03', az_deg: 1, el_deg: 1, verdict: 'UNKNOWN', in_image: false, used: true },
+    { sat: 'G13', az_deg: 1, el_deg: 1, verdict: 'UNKNOWN', in_image: true, detail: 'OUT_OF_VIEW (OUTSIDE_IMAGE)' }] });
   assert.equal(noMask.maskValid, false);
   assert.equal(noMask.maskReason, 'NO_SKY_IMAGE');
-  assert.equal(noMask.satellites[0].verdict, 'UNKNOWN');
+  assert.deepEqual(noMask.satellites.map((x) => x.verdict), ['UNKNOWN', 'UNKNOWN']);
   assert.deepEqual(s.satellites.map((x) => [x.id, x.verdict, x.used]),
     [['G05', 'NLOS', false], ['E11', 'LOS', true], ['C01', 'OUT_OF_VIEW', false], ['R02', 'UNKNOWN', false],
-     ['J03', 'OUT_OF_VIEW', false], ['J04', 'UNKNOWN', false], ['J05', 'NLOS', false]]);
+     ['J03', 'OUT_OF_VIEW', false], ['J04', 'UNKNOWN', false], ['J05', 'NLOS', false],
+     ['G13', 'OUT_OF_VIEW', true], ['G14', 'UNKNOWN', false]]);
   assert.equal(s.satellites[0].residual, null);
 });
 

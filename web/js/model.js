@@ -125,6 +125,11 @@ function horizontalSigma(p) {
   return cee !== null && cnn !== null && cee >= 0 && cnn >= 0 ? Math.sqrt(cee + cnn) : null;
 }
 
+// The sky module's out-of-view verdict as the estimator reports it in a satellite's `detail`.
+export function isOutOfViewDetail(detail) {
+  return typeof detail === 'string' && /^OUT_OF_VIEW\b/.test(detail);
+}
+
 export function parseSatellites(json) {
   const list = Array.isArray(json) ? json : first(json, ['satellites', 'items']) || [];
   const maskValid = !Array.isArray(json) && json.mask_valid === true;
@@ -135,10 +140,13 @@ export function parseSatellites(json) {
     if (id === undefined) id = `${String(system).slice(0, 1) || '?'}${prn !== undefined ? String(prn).padStart(2, '0') : ''}`;
     let verdict = String(first(s, ['verdict', 'visibility']) || 'UNKNOWN').toUpperCase();
     if (!VERDICTS.includes(verdict)) verdict = 'UNKNOWN';
-    // The API's verdicts are LOS/NLOS/UNKNOWN. With a valid sky mask, a satellite left UNKNOWN
-    // because it falls outside the sky image (in_image false) is shown as out of view; without
-    // a mask every verdict is UNKNOWN for want of an image, whatever in_image says.
-    if (verdict === 'UNKNOWN' && s.in_image === false && maskValid) verdict = 'OUT_OF_VIEW';
+    // The API's verdicts are LOS/NLOS/UNKNOWN (the estimator folds the sky module's OUT_OF_VIEW
+    // into UNKNOWN). With a valid sky mask, a satellite left UNKNOWN because it is not in the sky
+    // image is shown as out of view: in_image false (not projected at all), or the sky module's
+    // own verdict in `detail`, "OUT_OF_VIEW (OUTSIDE_IMAGE | BEYOND_LENS | OUTSIDE_VALID_REGION)"
+    // (projected, so in_image is true, but outside the image or the lens circle). Without a mask
+    // every verdict is UNKNOWN for want of an image, whatever in_image or detail say.
+    if (verdict === 'UNKNOWN' && maskValid && (s.in_image === false || isOutOfViewDetail(s.detail))) verdict = 'OUT_OF_VIEW';
     return {
       id: String(id),
       system: String(system),
