@@ -59,6 +59,8 @@ RUN export CCACHE_DIR=/ccache CCACHE_COMPILERCHECK="${HOST_CCACHE_COMPILER_CHECK
  && if [ "${HOST_CCACHE_BASE_DIR}" = auto ]; then export CCACHE_BASEDIR="${SRC_DIR}"; \
     elif [ -n "${HOST_CCACHE_BASE_DIR}" ]; then export CCACHE_BASEDIR="${HOST_CCACHE_BASE_DIR}"; fi \
  && if [ "${HOST_CCACHE_HASH_DIR}" = false ]; then export CCACHE_NOHASHDIR=1; else export CCACHE_HASHDIR=1; fi \
+ && dpkg-query -W -f '${Package}:${Architecture} ${Version}\n' | grep -E '^(g\+\+-12|gcc-12|cpp-12|ccache|[^ ]*-dev):' \
+      | sed 's/^/build-package: /' \
  && cmake -S . -B "${BUILD_DIR}" -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE}" \
       -DSKYGVINS_BUILD_TESTS=OFF -DSKYGVINS_BUILD_BENCH=OFF \
  && t0=$(date +%s) && cmake --build "${BUILD_DIR}" -j "${JOBS}" --target ${TARGETS} \

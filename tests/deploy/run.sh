@@ -104,6 +104,12 @@ else
   die "podman build (log ${TMPDIR:-/tmp}/skygvins-deploy-build.log)"
 fi
 grep -E '^(runtime|compile|ccache): ' "${TMPDIR:-/tmp}/skygvins-deploy-build.log" || true
+# Hits on the host's cache need the same compiler and the same headers: name the packages whose
+# versions differ between the build stage and this host (each one turns its includers into misses).
+drift="$(sed -n 's/^build-package: //p' "${TMPDIR:-/tmp}/skygvins-deploy-build.log" | sort -u \
+  | join - <(dpkg-query -W -f '${Package}:${Architecture} ${Version}\n' | sort -u) -a1 -e absent -o 0,1.2,2.2 \
+  | awk '$2 != $3 {printf "%s (image %s, host %s) ", $1, $2, $3}')"
+echo "build stage vs host, compiler and -dev packages: ${drift:-identical (host ccache entries can hit)}"
 user="$(podman image inspect --format '{{.Config.User}}' "$image")"
 [ "${user%%:*}" = "10001" ] && ok "image runs as non-root user $user" || fail "image user is '$user'"
 hc="$(podman image inspect --format '{{json .Config.Healthcheck}}' "$image")"

@@ -107,7 +107,13 @@ try {
   await sleep(2000);
   const ev1 = Number(await page.$eval('#stream-status', (e) => e.dataset.events || 0));
   check(ev1 > ev0, `stream events keep arriving without reload (${ev0} -> ${ev1} in 2 s)`);
-  const fleetRows = await page.$$eval('#fleet-table tbody tr', (rs) => rs.map((r) => [...r.cells].map((c) => c.textContent)));
+  // Every robot's pose becomes fresh (< 5 s old) and stays so: a robot still initializing its
+  // VIO window (on a loaded machine that can take several seconds without a new pose) is waited
+  // for, up to --timeout-s; one that never publishes fresh poses fails below.
+  const readFleet = () => page.$$eval('#fleet-table tbody tr', (rs) => rs.map((r) => [...r.cells].map((c) => c.textContent)));
+  const fresh = (rows) => args.robots.every((id) => { const c = rows.find((x) => x[0] === id); return c && /s$/.test(c[4]) && parseFloat(c[4]) < 5; });
+  await until('a fresh pose (< 5 s) for every robot', async () => fresh(await readFleet())).catch(() => null);
+  const fleetRows = await readFleet();
   for (const id of args.robots) {
     const row = fleetRows.find((c) => c[0] === id);
     const ageS = row ? parseFloat(row[4]) : NaN;
