@@ -112,7 +112,8 @@ ENV SKYGVINS_WEB_DIR=/opt/skygvins/share/skygvins/web \
 USER 10001:10001
 WORKDIR /var/lib/skygvins
 EXPOSE 8080
-# /livez over bash's /dev/tcp: no HTTP client in the image. Port from SKYGVINS_PORT.
+# /livez over bash's /dev/tcp: no HTTP client in the image. SKYGVINS_PORT is only the port this
+# probes (the server takes its port from the config): set it when http.port is not 8080.
 HEALTHCHECK --interval=10s --timeout=3s --start-period=10s --retries=3 \
   CMD ["/bin/bash", "-c", "exec 3<>/dev/tcp/127.0.0.1/${SKYGVINS_PORT:-8080} && printf 'GET /livez HTTP/1.0\\r\\nHost: localhost\\r\\n\\r\\n' >&3 && head -n1 <&3 | grep -q ' 200 '"]
 STOPSIGNAL SIGTERM

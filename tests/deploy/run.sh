@@ -34,6 +34,9 @@ finish() {
 }
 # Containers: runc (crun is not installed), ulimits lower than the host's hard limits.
 run_opts=(--runtime runc --ulimit nofile=4096:4096 --ulimit nproc=4096:4096)
+# One-off and helper containers run without the image's HEALTHCHECK: podman would try to start a
+# systemd timer for it, and there is no systemd here (the server's check is run by hand below).
+no_hc=(--no-healthcheck)
 
 phase "install"
 "$repo/tests/deploy/install.sh"
@@ -71,13 +74,19 @@ phase "base image"
 "$repo/tests/deploy/make_base_image.sh" "$base_image" || die "base image"
 
 phase "image build"
+if [ "${SKYGVINS_DEPLOY_SKIP_BUILD:-0}" = 1 ] && podman image exists "$image"; then
+  echo "SKYGVINS_DEPLOY_SKIP_BUILD=1: using the existing $image (not rebuilt)"
+else
 build_opts=(--format docker --network host --build-arg BASE_IMAGE="$base_image" --build-arg JOBS=2)
-# Compiler cache: by default the host's own ccache, shared read-write with the image build. The
+# Compiler cache: by default the host's own ccache, mounted read-write into the build stage. The
 # build stage mirrors the host's layout (source at this checkout's absolute path, build directory
-# BUILD_DIR under it) and ccache settings (base_dir, hash_dir, compiler_check), and installs the
-# same Debian gcc, so it hits what the host's `make test` compiled (and the host then hits what the
-# image compiled). SKYGVINS_IMAGE_CCACHE=DIR uses a separate cache instead (e.g. an empty one to
-# measure a cold build). The cache is only used while building; the image never refers to it.
+# BUILD_DIR under it), ccache settings (base_dir, hash_dir, compiler_check) and locale, and installs
+# the same Debian gcc-12, so it hits what the host's `make test` compiled, provided the headers are
+# the same too: every -dev package (libc6-dev, linux-libc-dev, libssl-dev, ...) at the host's
+# version. A host that lags behind Debian's security updates misses (the drift is printed after
+# the build); misses are never wrong hits, and the image's own entries still make its rebuilds
+# fast. SKYGVINS_IMAGE_CCACHE=DIR uses another cache (an empty one measures a cold build). The
+# cache is used only while building; the image never refers to it.
 ccache_dir="${SKYGVINS_IMAGE_CCACHE:-$(ccache -k cache_dir 2>/dev/null || echo "$HOME/.cache/skygvins-image-ccache")}"
 mkdir -p "$ccache_dir" && build_opts+=(-v "$ccache_dir:/ccache")
 build_dir="${1:-build}"
@@ -110,6 +119,7 @@ drift="$(sed -n 's/^build-package: //p' "${TMPDIR:-/tmp}/skygvins-deploy-build.l
   | join - <(dpkg-query -W -f '${Package}:${Architecture} ${Version}\n' | sort -u) -a1 -e absent -o 0,1.2,2.2 \
   | awk '$2 != $3 {printf "%s (image %s, host %s) ", $1, $2, $3}')"
 echo "build stage vs host, compiler and -dev packages: ${drift:-identical (host ccache entries can hit)}"
+fi
 user="$(podman image inspect --format '{{.Config.User}}' "$image")"
 [ "${user%%:*}" = "10001" ] && ok "image runs as non-root user $user" || fail "image user is '$user'"
 hc="$(podman image inspect --format '{{json .Config.Healthcheck}}' "$image")"
@@ -136,7 +146,7 @@ grep -q "port: $port" "$work/server.yaml" && grep -q "host: 127.0.0.1" "$work/se
 chmod 0644 "$work/server.yaml"
 
 t_sim=$(date +%s)
-if podman run --rm "${run_opts[@]}" --network none -v "$work/data:/data" "$image" \
+if podman run --rm "${run_opts[@]}" "${no_hc[@]}" --network none -v "$work/data:/data" "$image" \
      skygvins sim --scenario street02 --seed 7 --duration 40 --out /data/street02 --quiet >"$work/sim.log" 2>&1; then
   ok "skygvins sim in the image wrote a dataset in $(( $(date +%s) - t_sim )) s"
 else
@@ -149,61 +159,75 @@ printf '%s\n' "$token" >"$work/k8s-token"; chmod 0444 "$work/k8s-token"
 python3 -c 'import sys, yaml; print(yaml.safe_load(sys.stdin)["data"]["server.yaml"], end="")' \
   <deploy/k8s/configmap.yaml >"$work/k8s-server.yaml"
 chmod 0644 "$work/k8s-server.yaml"
-if podman run --rm "${run_opts[@]}" --network none -v "$repo/deploy/config/server.yaml:/etc/skygvins/server.yaml:ro" \
+if podman run --rm "${run_opts[@]}" "${no_hc[@]}" --network none -v "$repo/deploy/config/server.yaml:/etc/skygvins/server.yaml:ro" \
      -v "$work/data:/data:ro" \
      -v "$repo/proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro" -v "$work/token:/run/secrets/skygvins_token:ro" \
      "$image" skygvins-server --config /etc/skygvins/server.yaml --check >"$work/check.log" 2>&1; then
   ok "deploy/config/server.yaml passes skygvins-server --check"
 else cat "$work/check.log"; fail "deploy/config/server.yaml rejected by skygvins-server --check"; fi
-if podman run --rm "${run_opts[@]}" --network none -v "$work/k8s-server.yaml:/etc/skygvins/server.yaml:ro" \
+if podman run --rm "${run_opts[@]}" "${no_hc[@]}" --network none -v "$work/k8s-server.yaml:/etc/skygvins/server.yaml:ro" \
      -v "$work/k8s-token:/run/secrets/skygvins/token:ro" \
      "$image" skygvins-server --config /etc/skygvins/server.yaml --check >"$work/check.log" 2>&1; then
   ok "k8s ConfigMap server.yaml passes skygvins-server --check"
 else cat "$work/check.log"; fail "k8s ConfigMap server.yaml rejected by skygvins-server --check"; fi
 
+t_srv=$(date +%s%N)
 podman run -d --name "$tag-server" "${run_opts[@]}" --network host --ipc shareable --shm-size 256m \
-  --read-only --health-interval disable \
+  --read-only --health-interval disable -e SKYGVINS_PORT="$port" \
   -v "$work/server.yaml:/etc/skygvins/server.yaml:ro" \
   -v "$repo/proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro" \
   -v "$work/token:/run/secrets/skygvins_token:ro" -v "$work/data:/data:ro" \
-  "$image" skygvins-server --config /etc/skygvins/server.yaml >/dev/null || die "server container did not start"
+  "$image" skygvins-server --config /etc/skygvins/server.yaml >/dev/null 2>"$work/podman-server.err" \
+  || { cat "$work/podman-server.err"; die "server container did not start"; }
 url="http://127.0.0.1:$port"
 ready=0
 for _ in $(seq 1 120); do
-  if curl -fsS -o /dev/null --max-time 1 "$url/readyz"; then ready=1; break; fi
+  if curl -fs -o /dev/null --max-time 1 "$url/readyz"; then ready=1; break; fi
   if [ "$(podman inspect --format '{{.State.Running}}' "$tag-server")" != true ]; then break; fi
   sleep 0.25
 done
-if [ $ready = 1 ]; then ok "server container ready on $url (/readyz 200)"; else podman logs "$tag-server" | tail -30; die "server never became ready"; fi
+if [ $ready = 1 ]; then ok "server container ready on $url (/readyz 200) $(( ($(date +%s%N) - t_srv) / 1000000 )) ms after podman run"; else podman logs "$tag-server" | tail -30; die "server never became ready"; fi
 code="$(curl -s -o /dev/null -w '%{http_code}' "$url/v1/robots")"
 [ "$code" = 401 ] && ok "API without token: 401" || fail "API without token: $code"
 
-podman run -d --name "$tag-replay" "${run_opts[@]}" --network host --ipc "container:$tag-server" --read-only \
+podman run -d --name "$tag-replay" "${run_opts[@]}" "${no_hc[@]}" --network host --ipc "container:$tag-server" --read-only \
   -v "$work/data:/data:ro" \
   -v "$repo/proto/qos/skygvins_qos.xml:/etc/skygvins/skygvins_qos.xml:ro" \
   "$image" skygvins replay --dataset /data/street02 --robot-id robot-a --loop --domain "$domain" --transport shm+udp --quiet >/dev/null \
   || die "replay container did not start"
 
+# A pose the estimator marks valid (the first answers come while it is still initializing).
 pose=""
-for _ in $(seq 1 120); do
-  if pose="$(podman run --rm "${run_opts[@]}" --network host -v "$work/token:/run/secrets/skygvins_token:ro" "$image" \
-               skygvins-cli pose robot-a --server "$url" --token-file /run/secrets/skygvins_token 2>&1)"; then break; fi
-  pose=""
-  sleep 0.5
+t_pose=$(date +%s)
+for _ in $(seq 1 90); do
+  if pose="$(podman run --rm "${run_opts[@]}" "${no_hc[@]}" --network host -v "$work/token:/run/secrets/skygvins_token:ro" "$image" \
+               skygvins-cli pose robot-a --server "$url" --token-file /run/secrets/skygvins_token --json 2>"$work/cli.err")" \
+     && python3 -c 'import json, sys; p = json.loads(sys.argv[1]); sys.exit(0 if p.get("valid") is True and p.get("t_ns", 0) > 0 else 1)' "$pose" 2>/dev/null
+  then break; fi
+  sleep 1
 done
-if [ -n "$pose" ]; then ok "skygvins-cli in the image read a pose of robot-a"; echo "$pose" | sed 's/^/     /' | head -12
-else podman logs "$tag-replay" | tail -20; fail "no pose for robot-a through skygvins-cli"; fi
+if [ -n "$pose" ] && python3 -c 'import json, sys; sys.exit(0 if json.loads(sys.argv[1]).get("valid") is True else 1)' "$pose" 2>/dev/null; then
+  ok "skygvins-cli in the image read a valid pose of robot-a ($(( $(date +%s) - t_pose )) s after the replay started)"
+  python3 -c 'import json, sys; p = json.loads(sys.argv[1]); print("     " + ", ".join(f"{k}={p[k]}" for k in ("robot_id", "t_ns", "state", "valid", "quality", "lla") if k in p))' "$pose"
+else
+  echo "last answer: ${pose:-none}"; cat "$work/cli.err"; podman logs "$tag-replay" 2>&1 | tail -20
+  fail "no valid pose for robot-a through skygvins-cli"
+fi
 
-if [ "$(podman healthcheck run "$tag-server" 2>&1)" = "healthy" ]; then ok "image HEALTHCHECK: healthy"; else fail "image HEALTHCHECK not healthy"; fi
+# `podman healthcheck run` runs the image's HEALTHCHECK command in the container: exit 0 = healthy.
+if hc_out="$(podman healthcheck run "$tag-server" 2>&1)"; then ok "image HEALTHCHECK (/livez over /dev/tcp): healthy"
+else fail "image HEALTHCHECK not healthy: $hc_out"; fi
 if podman logs "$tag-server" 2>&1 | grep -qF "$token"; then fail "the token appears in the server log"; else ok "token not in the server log"; fi
 
 phase "SIGTERM"
 for c in replay server; do
   t0=$(date +%s%N)
-  podman stop -t 10 "$tag-$c" >/dev/null   # STOPSIGNAL SIGTERM; SIGKILL only after 10 s
+  # STOPSIGNAL SIGTERM; SIGKILL only after 10 s. (stderr: podman's complaint that it has no
+  # systemd to remove a healthcheck timer from; shown only if the check fails.)
+  podman stop -t 10 "$tag-$c" >/dev/null 2>"$work/stop-$c.err"
   ms=$(( ($(date +%s%N) - t0) / 1000000 ))
   rc="$(podman inspect --format '{{.State.ExitCode}}' "$tag-$c")"
   if [ "$rc" = 0 ] && [ "$ms" -lt 5000 ]; then ok "$c: SIGTERM -> exit 0 in $ms ms"
-  else podman logs "$tag-$c" 2>&1 | tail -10; fail "$c: SIGTERM -> exit code $rc after $ms ms"; fi
+  else cat "$work/stop-$c.err"; podman logs "$tag-$c" 2>&1 | tail -10; fail "$c: SIGTERM -> exit code $rc after $ms ms"; fi
 done
 finish
