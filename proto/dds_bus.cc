@@ -98,7 +98,8 @@ const char* TransportName(TransportKind k) {
 }
 
 std::string ValidateBusOptions(const BusOptions& o) {
-  // RTPS well-known ports: 7400 + 250 * domain must stay below 65535 (RTPS 2.2 section 9.6.1.1).
+  // RTPS well-known ports: 7400 + 250 * domain + 11 + 2 * participant id must stay below 65535
+  // (RTPS 2.2 section 9.6.1.1) for participant ids up to kMaxParticipantsPerHost.
   if (o.domain_id < 0 || o.domain_id > 232) return "dds.domain_id: must be in 0..232, got " + std::to_string(o.domain_id);
   if (o.transport != TransportKind::kShm) {
     if (o.interfaces.empty()) return "dds.interfaces: at least one IPv4 interface address is required for UDP";
@@ -154,6 +155,11 @@ std::unique_ptr<Bus> Bus::Create(const BusOptions& o, std::string* error) {
     // Room for a few fragmented images in flight (the kernel caps this at net.core.[rw]mem_max).
     udp->sendBufferSize = 4 * 1024 * 1024;
     udp->receiveBufferSize = 4 * 1024 * 1024;
+    // Discovery on loopback is unicast only (lo has no MULTICAST flag in containers): a participant
+    // is found only when its id is within the initial peers range (Fast DDS default 4, ids 0..3).
+    // The server has two participants, each replay one, and a participant whose port is taken moves
+    // to the next id: two robots already used all four, and one clash left a replay undiscovered.
+    udp->maxInitialPeersRange = kMaxParticipantsPerHost;
     pq.transport().user_transports.push_back(udp);
     // Unicast discovery peers on the listed interfaces (participant ids 0..maxInitialPeersRange).
     for (const auto& a : o.interfaces) {

@@ -26,6 +26,10 @@ enum class TransportKind { kShm, kUdp, kShmAndUdp };
 std::optional<TransportKind> ParseTransport(std::string_view s);  // "shm", "udp", "shm+udp"
 const char* TransportName(TransportKind k);
 
+// UDP discovery reaches participant ids 0..kMaxParticipantsPerHost-1 on each listed interface
+// (7400 + 250 * 232 + 11 + 2 * 31 < 65535 for the largest domain id).
+inline constexpr int kMaxParticipantsPerHost = 32;
+
 struct BusOptions {
   int domain_id = 0;                                // 0..232 (RTPS port mapping limit)
   TransportKind transport = TransportKind::kShmAndUdp;

@@ -1,6 +1,7 @@
 #include "server/dds_ingest.h"
 
 #include <atomic>
+#include <mutex>
 #include <vector>
 
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
@@ -16,12 +17,47 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 namespace {
 
+// Image samples (a 1280x1024 BGR sky image is 3.9 MB) are taken into recycled objects: Fast CDR
+// deserializes a sequence with vector::resize, which zero-fills new memory, and a fresh multi-MB
+// allocation page-faults every page on first touch. Zeroing, faults and the copy out of the DDS
+// history were ~25 % of the server's CPU with 4 robots, all of it on the one transport thread that
+// also delivers every IMU sample (profiled with perf). A recycled image already has its pixel
+// buffer at the size of the last frame, so taking one is a single copy. Objects come back when the
+// last holder (queue, estimator port, /sky.png frame) drops them; at most kMaxIdle are kept.
+template <class Img>
+class ImagePool {
+ public:
+  static constexpr size_t kMaxIdle = 8;
+  static std::shared_ptr<ImagePool> Make() { return std::shared_ptr<ImagePool>(new ImagePool()); }
+
+  std::unique_ptr<Img> Get() {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (idle_.empty()) return std::make_unique<Img>();
+    std::unique_ptr<Img> img = std::move(idle_.back());
+    idle_.pop_back();
+    return img;
+  }
+  // Shares `img`; when the last holder lets go it returns here (or is freed if the pool is full).
+  static std::shared_ptr<const Img> Share(const std::shared_ptr<ImagePool>& pool, std::unique_ptr<Img> img) {
+    std::weak_ptr<ImagePool> weak = pool;
+    return std::shared_ptr<const Img>(img.release(), [weak](const Img* p) {
+      std::unique_ptr<Img> owned(const_cast<Img*>(p));
+      if (auto pl = weak.lock()) pl->Put(std::move(owned));
+    });
+  }
+
+ private:
+  ImagePool() = default;
+  void Put(std::unique_ptr<Img> img) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (idle_.size() < kMaxIdle) idle_.push_back(std::move(img));
+  }
+  std::mutex mu_;
+  std::vector<std::unique_ptr<Img>> idle_;
+};
+
 template <class T>
-Payload Wrap(T&& v) {
-  return Payload(std::forward<T>(v));
-}
-Payload Wrap(skygvins_dds::CameraImage&& v) { return Payload(std::make_shared<const skygvins_dds::CameraImage>(std::move(v))); }
-Payload Wrap(skygvins_dds::SkyImage&& v) { return Payload(std::make_shared<const skygvins_dds::SkyImage>(std::move(v))); }
+constexpr bool kIsImage = std::is_same_v<T, skygvins_dds::CameraImage> || std::is_same_v<T, skygvins_dds::SkyImage>;
 
 class ListenerBase : public fdds::DataReaderListener {
  public:
@@ -40,16 +76,35 @@ class Listener final : public ListenerBase {
   void on_data_available(fdds::DataReader* reader) override {
     fdds::SampleInfo info;
     while (true) {
-      T sample;
-      if (reader->take_next_sample(&sample, &info) != ReturnCode_t::RETCODE_OK) break;
-      if (!info.valid_data) continue;
-      samples++;
-      Handle(std::move(sample));
+      if constexpr (kIsImage<T>) {
+        std::unique_ptr<T> img = pool_->Get();
+        if (reader->take_next_sample(img.get(), &info) != ReturnCode_t::RETCODE_OK) {
+          pool_->Share(pool_, std::move(img));  // straight back to the pool
+          break;
+        }
+        if (!info.valid_data) {
+          pool_->Share(pool_, std::move(img));
+          continue;
+        }
+        samples++;
+        Handle(*img, [&] { return Payload(ImagePool<T>::Share(pool_, std::move(img))); });
+      } else {
+        T sample;
+        if (reader->take_next_sample(&sample, &info) != ReturnCode_t::RETCODE_OK) break;
+        if (!info.valid_data) continue;
+        samples++;
+        Handle(sample, [&]() -> Payload {
+          if constexpr (std::is_constructible_v<Payload, T&&>) return Payload(std::move(sample));
+          else return Payload();  // ground truth: never enqueued
+        });
+      }
     }
   }
 
  private:
-  void Handle(T&& s) {
+  // `wrap` moves the sample into the payload (called at most once, after validation).
+  template <class Wrap>
+  void Handle(const T& s, Wrap&& wrap) {
     constexpr dds::Stream kStream = dds::StreamOf<T>::value;
     const Verdict v = Validate(s);
     const auto& h = s.header();
@@ -71,11 +126,12 @@ class Listener final : public ListenerBase {
     if constexpr (kStream == dds::Stream::kGroundTruth) {  // display only: never to the estimator
       robot->AddTruth(h.stamp_ns(), {s.p_ecef_m().x(), s.p_ecef_m().y(), s.p_ecef_m().z()}, h.seq());
     } else {
-      Enqueue(*robot, std::move(s), sensor_id);
+      Enqueue(*robot, s, sensor_id, wrap);
     }
   }
 
-  void Enqueue(Robot& robot, T&& s, const std::string& sensor_id) {
+  template <class Wrap>
+  void Enqueue(Robot& robot, const T& s, const std::string& sensor_id, Wrap&& wrap) {
     constexpr dds::Stream kStream = dds::StreamOf<T>::value;
     const auto& h = s.header();
     IngestSample in;
@@ -84,18 +140,26 @@ class Listener final : public ListenerBase {
     in.stamp_ns = h.stamp_ns();
     in.publish_ns = h.publish_ns();
     in.seq = h.seq();
+    in.transit_ns = h.publish_ns() > 0 ? dds::WallClockNs() - h.publish_ns() : 0;
     in.received = std::chrono::steady_clock::now();
-    in.payload = Wrap(std::move(s));
+    in.payload = wrap();  // `s` is not used after this
     robot.Offer(std::move(in));
   }
 
   Fleet* fleet_;
+  std::shared_ptr<ImagePool<T>> pool_ = ImagePool<T>::Make();
 };
 
 }  // namespace
 
 struct DdsIngest::Impl {
+  // Two participants: each has its own transport receive thread (Fast DDS 2.9: one per listening
+  // port), and the readers' callbacks run on it. Images (fragmented, MBs to reassemble and copy)
+  // get their own, so a burst of sky images never delays the 200 Hz IMU and the GNSS epochs
+  // behind it: on one thread that delay overflowed the shared-memory port queue (IMU samples lost)
+  // and held every robot's reorder buffer back (p99 publish -> pose of seconds).
   std::unique_ptr<dds::Bus> bus;
+  std::unique_ptr<dds::Bus> image_bus;
   std::vector<std::unique_ptr<ListenerBase>> listeners;
   std::vector<fdds::DataReader*> readers;
 };
@@ -107,8 +171,12 @@ std::unique_ptr<DdsIngest> DdsIngest::Start(const ServerConfig& config, Fleet* f
   dds::BusOptions o = config.dds;
   im.bus = dds::Bus::Create(o, error);
   if (!im.bus) return nullptr;
+  o.participant_name += "-images";
+  im.image_bus = dds::Bus::Create(o, error);
+  if (!im.image_bus) return nullptr;
   auto add = [&](dds::Stream s, std::unique_ptr<ListenerBase> l) {
-    fdds::DataReader* r = im.bus->MakeReader(s, l.get(), error);
+    dds::Bus& bus = (s == dds::Stream::kImage || s == dds::Stream::kSkyImage) ? *im.image_bus : *im.bus;
+    fdds::DataReader* r = bus.MakeReader(s, l.get(), error);
     if (r == nullptr) return false;
     im.readers.push_back(r);
     im.listeners.push_back(std::move(l));
@@ -134,7 +202,8 @@ void DdsIngest::Stop() {
   if (!impl_) return;
   for (auto* r : impl_->readers) r->set_listener(nullptr);
   impl_->readers.clear();
-  impl_->bus.reset();  // deletes readers and the participant
+  impl_->image_bus.reset();  // deletes readers and the participant
+  impl_->bus.reset();
   impl_->listeners.clear();
 }
 

@@ -209,6 +209,16 @@ struct HttpApi::Impl {
     per_stream_gauge("skygvins_stream_lag_max_seconds",
                      "Longest lag of a sample's stamp behind the robot's newest stamp when the worker took it",
                      [](const StreamCounters& c) { return static_cast<double>(c.lag_max_ns.load()) * 1e-9; });
+    per_stream_gauge("skygvins_stream_feed_seconds_total", "Worker time in the estimator on this stream's samples",
+                     [](const StreamCounters& c) { return static_cast<double>(c.feed_ns_total.load()) * 1e-9; });
+    per_stream_gauge("skygvins_stream_feed_max_seconds", "Longest estimator call on one sample of this stream",
+                     [](const StreamCounters& c) { return static_cast<double>(c.feed_max_ns.load()) * 1e-9; });
+    m << "# HELP skygvins_worker_publish_seconds_total Worker time building snapshots for the API\n"
+         "# TYPE skygvins_worker_publish_seconds_total counter\n";
+    for (const auto& r : robots) {
+      m << "skygvins_worker_publish_seconds_total{robot=\"" << Label(r->id()) << "\"} " << static_cast<double>(r->publish_ns_total()) * 1e-9
+        << "\n";
+    }
     m << "# HELP skygvins_queue_depth Ingest queue depth per robot\n# TYPE skygvins_queue_depth gauge\n";
     for (const auto& r : robots) m << "skygvins_queue_depth{robot=\"" << Label(r->id()) << "\"} " << r->queue_depth() << "\n";
     m << "# HELP skygvins_queue_high_water Highest ingest queue depth seen\n# TYPE skygvins_queue_high_water gauge\n";
@@ -229,6 +239,40 @@ struct HttpApi::Impl {
       }
       m << "skygvins_pose_latency_seconds_count{robot=\"" << Label(r->id()) << "\"} " << lat.size() << "\n";
     }
+    // The same latency by stage (see PoseTrace): median per stage, and the mean per stage over the
+    // slowest 1 % of poses (what the p99 is made of).
+    m << "# HELP skygvins_pose_latency_stage_seconds Median of each stage of publish -> API-visible pose\n"
+         "# TYPE skygvins_pose_latency_stage_seconds gauge\n";
+    std::ostringstream slow;
+    slow << "# HELP skygvins_pose_latency_slowest_stage_seconds Mean of each stage over the slowest 1 % of poses\n"
+            "# TYPE skygvins_pose_latency_slowest_stage_seconds gauge\n";
+    for (const auto& r : robots) {
+      const auto traces = r->Traces();
+      if (traces.empty()) continue;
+      std::vector<double> total;
+      for (const auto& t : traces) total.push_back(t.total);
+      const double p99 = Quantile(total, 0.99);
+      const std::pair<const char*, double PoseTrace::*> stages[] = {
+          {"transit", &PoseTrace::transit}, {"queue", &PoseTrace::queue}, {"reorder", &PoseTrace::reorder},
+          {"feed", &PoseTrace::feed},       {"visible", &PoseTrace::visible}};
+      for (const auto& [name, field] : stages) {
+        std::vector<double> v;
+        double sum = 0;
+        int n = 0;
+        for (const auto& t : traces) {
+          v.push_back(t.*field);
+          if (t.total >= p99) {
+            sum += t.*field;
+            ++n;
+          }
+        }
+        m << "skygvins_pose_latency_stage_seconds{robot=\"" << Label(r->id()) << "\",stage=\"" << name << "\"} " << Quantile(v, 0.5)
+          << "\n";
+        slow << "skygvins_pose_latency_slowest_stage_seconds{robot=\"" << Label(r->id()) << "\",stage=\"" << name << "\"} "
+             << (n > 0 ? sum / n : 0.0) << "\n";
+      }
+    }
+    m << slow.str();
     if (d.extra_metrics) m << d.extra_metrics();
     return m.str();
   }

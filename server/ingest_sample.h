@@ -25,7 +25,9 @@ struct IngestSample {
   int64_t stamp_ns = 0;     // sensor time
   int64_t publish_ns = 0;   // publisher wall clock (for latency)
   uint32_t seq = 0;         // writer sequence number (gaps = best-effort loss)
-  std::chrono::steady_clock::time_point received;
+  int64_t transit_ns = 0;   // publish_ns -> DDS reader (wall clock, same host)
+  std::chrono::steady_clock::time_point received;  // enqueued by the reader thread
+  std::chrono::steady_clock::time_point popped;    // taken from the queue by the worker
   Payload payload;
   bool heavy() const { return stream == dds::Stream::kImage || stream == dds::Stream::kSkyImage; }
 };

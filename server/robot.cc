@@ -119,7 +119,15 @@ std::map<Robot::RejectKey, int64_t> Robot::Rejections() const {
 
 std::vector<double> Robot::Latencies() const {
   std::lock_guard<std::mutex> lock(latency_mu_);
-  return latencies_;
+  std::vector<double> out;
+  out.reserve(traces_.size());
+  for (const PoseTrace& t : traces_) out.push_back(t.total);
+  return out;
+}
+
+std::vector<PoseTrace> Robot::Traces() const {
+  std::lock_guard<std::mutex> lock(latency_mu_);
+  return traces_;
 }
 
 void Robot::Run() {
@@ -135,11 +143,22 @@ void Robot::Run() {
   const auto idle_flush = std::chrono::duration<double>(std::max(0.2, 2 * config_.ingest.reorder_window_s));
   SteadyClock::time_point last_input = SteadyClock::now();
   SteadyClock::time_point last_publish{};
+  const auto snapshot_interval = std::chrono::duration<double>(config_.estimator.snapshot_interval_s);
+  // A batch can hold seconds of input when the worker fell behind; poses it produces become
+  // visible at the snapshot interval while it is processed, not only after the whole batch.
+  const auto maybe_publish = [&] {
+    const auto t = SteadyClock::now();
+    if (t - last_publish >= snapshot_interval) {
+      Publish(t);
+      last_publish = t;
+    }
+  };
   bool flushed = true;
   while (true) {
     const bool open = queue_.PopAll(&batch, std::chrono::milliseconds(20));
     const auto now = SteadyClock::now();
     for (auto& s : batch) {
+      s.popped = SteadyClock::now();  // the worker turns to it (after the batch's earlier items)
       const size_t i = static_cast<size_t>(s.stream);
       // Ephemerides are not sensor-timed (their stamp is the decode time); they skip the
       // clock checks and the reorder buffer: the estimator needs them before the epochs they serve.
@@ -159,10 +178,6 @@ void Robot::Run() {
       if (newest_stamp_ns_ > stamp) AtomicMax(counters_[i].lag_max_ns, newest_stamp_ns_ - stamp);
       watermark.Observe(i, stamp, now);
       if (first_stamp == 0) first_stamp = stamp;
-      if (stream == dds::Stream::kFeatures || stream == dds::Stream::kGnssObs || stream == dds::Stream::kImage) {
-        publish_ns_by_stamp_[stamp] = s.publish_ns;
-        while (publish_ns_by_stamp_.size() > 512) publish_ns_by_stamp_.erase(publish_ns_by_stamp_.begin());
-      }
       if (reorder.Push(stamp, std::move(s), feed) == ReorderBuffer<IngestSample>::PushResult::kLate) {
         CountReject(sensor, stream, RejectName(Reject::kLate), "stamp " + std::to_string(stamp) + " older than already processed input");
       } else if (stamp > newest_stamp_ns_) {
@@ -170,6 +185,7 @@ void Robot::Run() {
         newest_wall_ = now;
       }
       reorder_forced_ += reorder.forced() - forced_before;
+      maybe_publish();
     }
     if (!batch.empty()) {
       last_input = now;
@@ -186,18 +202,25 @@ void Robot::Run() {
       port_->Flush();
       flushed = true;
     }
-    if (now - last_publish >= std::chrono::duration<double>(config_.estimator.snapshot_interval_s)) {
-      Publish(now);
-      last_publish = now;
-    }
+    maybe_publish();
     if (!open || stop_.load()) break;
   }
 }
 
 void Robot::Feed(IngestSample&& s) {
+  const auto t0 = SteadyClock::now();
   const Verdict v = port_->Feed(s);
+  const auto t1 = SteadyClock::now();
+  auto& c = counters_[static_cast<size_t>(s.stream)];
+  const int64_t feed_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
+  c.feed_ns_total += feed_ns;
+  AtomicMax(c.feed_max_ns, feed_ns);
+  if (s.stream == dds::Stream::kFeatures || s.stream == dds::Stream::kGnssObs || s.stream == dds::Stream::kImage) {
+    input_by_stamp_[s.stamp_ns] = InputTrace{s.publish_ns, s.transit_ns, s.received, s.popped, t0, t1};
+    while (input_by_stamp_.size() > 512) input_by_stamp_.erase(input_by_stamp_.begin());
+  }
   if (v.ok()) {
-    counters_[static_cast<size_t>(s.stream)].accepted++;
+    c.accepted++;
     return;
   }
   // Estimator reasons come as "NAME: message"; the name is the reason label.
@@ -266,6 +289,7 @@ api::HealthComponent Robot::IngestHealth(SteadyClock::time_point now) const {
 }
 
 void Robot::Publish(SteadyClock::time_point now) {
+  const auto t_begin = SteadyClock::now();
   // The robot's sensor clock, extrapolated by wall time since the newest sample, so that a stopped
   // stream ages (and turns STALE) even though no new sensor time arrives.
   const int64_t sensor_now = newest_stamp_ns_ == 0 ? 0 : newest_stamp_ns_ + (SteadyNs(now) - SteadyNs(newest_wall_));
@@ -310,23 +334,30 @@ void Robot::Publish(SteadyClock::time_point now) {
   v->level = h.level;
   v->health_json = api::ToJson(h);
 
+  view_.store(v);
   // Publish->API-visible latency: the pose's stamp is the stamp of the input that produced it.
   const int64_t wall_ns = dds::WallClockNs();
+  const auto visible = SteadyClock::now();
   for (auto& p : out.new_poses) {
     p.robot_id = id_;
-    auto it = publish_ns_by_stamp_.find(p.t_ns);
-    if (it != publish_ns_by_stamp_.end() && it->second > 0) {
-      std::lock_guard<std::mutex> lock(latency_mu_);
-      const double lat = static_cast<double>(wall_ns - it->second) * 1e-9;
-      if (latencies_.size() < kLatencySamples) {
-        latencies_.push_back(lat);
-      } else {
-        latencies_[latency_next_] = lat;
-        latency_next_ = (latency_next_ + 1) % kLatencySamples;
-      }
+    auto it = input_by_stamp_.find(p.t_ns);
+    if (it == input_by_stamp_.end() || it->second.publish_ns <= 0) continue;
+    const InputTrace& in = it->second;
+    PoseTrace t;
+    t.total = static_cast<double>(wall_ns - in.publish_ns) * 1e-9;
+    t.transit = static_cast<double>(in.transit_ns) * 1e-9;
+    t.queue = Seconds(in.popped - in.received);
+    t.reorder = Seconds(in.fed_begin - in.popped);
+    t.feed = Seconds(in.fed_end - in.fed_begin);
+    t.visible = Seconds(visible - in.fed_end);
+    std::lock_guard<std::mutex> lock(latency_mu_);
+    if (traces_.size() < kLatencySamples) {
+      traces_.push_back(t);
+    } else {
+      traces_[latency_next_] = t;
+      latency_next_ = (latency_next_ + 1) % kLatencySamples;
     }
   }
-  view_.store(v);
   if (hub_ != nullptr) {
     for (const auto& p : out.new_poses) hub_->Publish(id_, "pose", api::ToJson(p));
     // Every new GNSS epoch's satellites (and any later change to them), so a client can follow
@@ -337,6 +368,9 @@ void Robot::Publish(SteadyClock::time_point now) {
       last_health_event_ = now;
     }
   }
+  const int64_t took = std::chrono::duration_cast<std::chrono::nanoseconds>(SteadyClock::now() - t_begin).count();
+  publish_ns_total_ += took;
+  AtomicMax(publish_max_ns_, took);
 }
 
 }  // namespace skygvins::server

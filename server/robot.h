@@ -59,6 +59,18 @@ struct StreamCounters {
   // stamp when the worker took it (> ingest.reorder_window_s means LATE). Maxima since start, ns.
   std::atomic<int64_t> transit_max_ns{0};
   std::atomic<int64_t> lag_max_ns{0};
+  // Worker time spent in the estimator on this stream's samples (EstimatorPort::Feed), ns.
+  std::atomic<int64_t> feed_ns_total{0};
+  std::atomic<int64_t> feed_max_ns{0};
+};
+
+// Where one pose's publish -> API-visible latency went (seconds), for the input that produced it:
+// transit (DDS, publisher -> reader thread), queue (reader -> the worker turns to it; the worker
+// was busy with earlier input),
+// reorder (held until every stream was past its stamp), feed (the estimator's processing of
+// that input), visible (processed -> next snapshot published to the HTTP handlers).
+struct PoseTrace {
+  double total = 0, transit = 0, queue = 0, reorder = 0, feed = 0, visible = 0;
 };
 
 class Robot {
@@ -88,8 +100,12 @@ class Robot {
   size_t queue_depth() const { return queue_.size(); }
   size_t queue_high_water() const { return queue_.high_water(); }
   int64_t reorder_forced() const { return reorder_forced_.load(); }
-  // Publish->API-visible latency of poses (seconds), most recent up to 4096.
+  // Publish->API-visible latency of poses (seconds) and its stages, most recent up to 4096.
   std::vector<double> Latencies() const;
+  std::vector<PoseTrace> Traces() const;
+  // Worker time (ns) in Publish() (estimator snapshot, JSON) since start, and the longest one.
+  int64_t publish_ns_total() const { return publish_ns_total_.load(); }
+  int64_t publish_max_ns() const { return publish_max_ns_.load(); }
   double last_solve_ms() const { return last_solve_ms_.load(); }
 
   // Ground truth a replay publishes (reader threads; never reaches the estimator). Bounded: the
@@ -131,12 +147,19 @@ class Robot {
   // Worker-thread state.
   int64_t newest_stamp_ns_ = 0;
   SteadyClock::time_point newest_wall_{};
-  std::map<int64_t, int64_t> publish_ns_by_stamp_;  // feature/GNSS stamps -> publish wall ns
+  // Inputs that produce poses (feature frames, images, GNSS epochs) by stamp, for PoseTrace.
+  struct InputTrace {
+    int64_t publish_ns = 0, transit_ns = 0;
+    SteadyClock::time_point received, popped, fed_begin, fed_end;
+  };
+  std::map<int64_t, InputTrace> input_by_stamp_;
   uint64_t version_ = 0;
   SteadyClock::time_point last_health_event_{};
   mutable std::mutex latency_mu_;
-  std::vector<double> latencies_;
+  std::vector<PoseTrace> traces_;
   size_t latency_next_ = 0;
+  std::atomic<int64_t> publish_ns_total_{0};
+  std::atomic<int64_t> publish_max_ns_{0};
 };
 
 }  // namespace skygvins::server

@@ -16,7 +16,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
-from svc_common import Stack, wait_for  # noqa: E402
+from svc_common import Stack, children_cpu_seconds  # noqa: E402
 
 
 def main():
@@ -40,6 +40,7 @@ def main():
         stack = Stack(a.build, work, a.transport,
                       "robots: {max_robots: %d, stale_after_s: 2.0}\nestimator: {rig_file: %s/dataset.yaml}\n" % (a.robots, dataset)
                       + ("ingest: %s\n" % a.ingest if a.ingest else ""))
+        cpu0 = children_cpu_seconds()
         try:
             stack.start_server()
             names = ["robot%d" % i for i in range(1, a.robots + 1)]
@@ -48,8 +49,11 @@ def main():
             for p in reps:
                 p.wait(timeout=a.duration + 60)
             wall = time.monotonic() - t0
+            replay_cpu = children_cpu_seconds() - cpu0
             time.sleep(1.0)  # let the workers drain
             m = stack.metrics()
+            server_cpu = stack.server_cpu_seconds()
+            load = os.getloadavg()
         finally:
             stack.stop()
         published = {}
@@ -62,6 +66,8 @@ def main():
           % (a.robots, a.duration, wall))
     print("%-8s %10s %10s %8s %6s %8s %10s %10s %12s %12s" % ("robot", "published", "received", "dropped", "lost", "refused", "lat p50",
                                                            "lat p99", "sky transit", "sky lag"))
+    print("CPU: server %.1f s, %d replays %.1f s over %.1f s wall on %d cores (load average %.1f)"
+          % (server_cpu or float("nan"), a.robots, replay_cpu, wall, os.cpu_count(), load[0]))
     for n in names:
         lab = '{robot="%s",stream="%s"}'
         # The replay's "published N samples" counts its timeline (sensor streams and ground truth);
@@ -84,8 +90,25 @@ def main():
         for (k, l), v in sorted(m.items()):
             if k == "skygvins_samples_rejected_total" and 'robot="%s"' % n in l and v:
                 print("         rejected %s: %d" % (l, v))
+            if k in ("skygvins_samples_lost_total", "skygvins_samples_dropped_total") and 'robot="%s"' % n in l and v:
+                print("         %s %s: %d" % (k[len("skygvins_samples_"):-len("_total")], l, v))
         if drop or lost or refused or rec != published[n]:
             ok = False
+    # Where the latency goes (server/robot.h PoseTrace): per stage the median, and the mean over the
+    # slowest 1 % of poses, i.e. what the p99 is made of.
+    stages = ("transit", "queue", "reorder", "feed", "visible")
+    print("latency by stage, median | mean of the slowest 1 %% (ms):  %s" % "  ".join("%15s" % s for s in stages))
+    for n in names:
+        med = [m.get(("skygvins_pose_latency_stage_seconds", '{robot="%s",stage="%s"}' % (n, s)), float("nan")) for s in stages]
+        slow = [m.get(("skygvins_pose_latency_slowest_stage_seconds", '{robot="%s",stage="%s"}' % (n, s)), float("nan"))
+                for s in stages]
+        print("%-50s %s" % (n, "  ".join("%6.1f | %6.1f" % (a * 1e3, b * 1e3) for a, b in zip(med, slow))))
+    print("worker time per robot (s): estimator per stream, snapshots")
+    for n in names:
+        feed = {s: m.get(("skygvins_stream_feed_seconds_total", lab % (n, s)), 0.0) for s in ("imu", "features", "sky_image", "gnss_obs")}
+        mx = {s: m.get(("skygvins_stream_feed_max_seconds", lab % (n, s)), 0.0) for s in feed}
+        pub = m.get(("skygvins_worker_publish_seconds_total", '{robot="%s"}' % n), 0.0)
+        print("%-8s %s  snapshots %.1f" % (n, "  ".join("%s %.1f (max %.0f ms)" % (s, feed[s], mx[s] * 1e3) for s in feed), pub))
     print("PASS: zero drops" if ok else "FAIL: samples dropped, lost or refused")
     return 0 if ok or a.smoke else 1
 

@@ -15,10 +15,10 @@ add_custom_command(OUTPUT ${openapi_json}
 add_custom_target(openapi_json ALL DEPENDS ${openapi_json})
 
 if(TARGET skygvins-server)
-  # Shared memory. `service_test.py --transport udp` runs the same test over loopback UDP
-  # (127.0.0.1, random domain; ~15 s) and passes alone, but failed 2 of ~8 runs inside the full
-  # ctest on this loaded machine, so it is not a ctest yet.
-  foreach(transport shm)
+  # Shared memory, and the same test over loopback UDP (127.0.0.1 only; ~17 s each). The domain is
+  # random in 1..100 so that no RTPS port falls into the kernel's ephemeral port range, where any
+  # process's outgoing UDP socket could hold it (bench/api/svc_common.py pick_domain).
+  foreach(transport shm udp)
     add_test(NAME integration.service_${transport}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/service_test.py --bin ${PROJECT_BINARY_DIR}
               --data ${PROJECT_BINARY_DIR}/testdata --spec ${openapi_json} --transport ${transport}

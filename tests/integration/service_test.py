@@ -10,8 +10,6 @@ import http.client
 import json
 import math
 import os
-import random
-import secrets
 import signal
 import subprocess
 import sys
@@ -21,8 +19,11 @@ import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "client_sdk", "python"))
 sys.path.insert(0, os.path.dirname(__file__))
+# The one server/replay launcher, shared with the service benchmarks.
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "bench", "api"))
 from skygvins_client import Client  # noqa: E402
 from openapi_check import OpenApi  # noqa: E402
+from svc_common import Stack  # noqa: E402
 
 ARGS = None
 WGS84_A = 6378137.0           # WGS-84 semi-major axis (NIMA TR8350.2)
@@ -109,60 +110,6 @@ def read_los_truth(dataset_dir):
     return out
 
 
-class Service:
-    """Server + replays as child processes; everything stopped in stop()."""
-
-    def __init__(self, work):
-        self.work = work
-        self.token = secrets.token_hex(16)
-        self.domain = random.randint(1, 200)
-        self.procs = []
-        self.replays = {}
-
-    def start_server(self, rig):
-        token_file = os.path.join(self.work, "token")
-        with open(token_file, "w") as f:
-            f.write(self.token + "\n")
-        os.chmod(token_file, 0o600)
-        cfg = os.path.join(self.work, "server.yaml")
-        with open(cfg, "w") as f:
-            f.write("http: {host: 127.0.0.1, port: 0, threads: 8, max_sse_clients: 2, rate_limit_rps: 500,"
-                    " rate_limit_burst: 1000, web_root: '-'}\n"
-                    "auth: {token_file: %s}\n"
-                    "dds: {domain_id: %d, transport: %s, interfaces: [127.0.0.1]}\n"
-                    "robots: {max_robots: 4, stale_after_s: 1.0}\n"
-                    "estimator: {mode: skygvins, rig_file: %s}\n" % (token_file, self.domain, ARGS.transport, rig))
-        self.server_log = open(os.path.join(self.work, "server.log"), "w")
-        self.server = subprocess.Popen([os.path.join(ARGS.bin, "server", "skygvins-server"), "--config", cfg],
-                                       stdout=subprocess.PIPE, stderr=self.server_log, text=True)
-        self.procs.append(self.server)
-        line = self.server.stdout.readline()
-        if not line.startswith("listening on "):
-            raise RuntimeError("server did not start: %r (see %s/server.log)" % (line, self.work))
-        self.url = line.split()[-1]
-        self.port = int(self.url.rsplit(":", 1)[1])
-
-    def start_replay(self, robot, dataset, rate, duration, loop=False):
-        log = open(os.path.join(self.work, "replay_%s.log" % robot), "w")
-        p = subprocess.Popen([os.path.join(ARGS.bin, "tools", "skygvins", "skygvins"), "replay", "--dataset", dataset,
-                              "--robot-id", robot, "--rate", str(rate), "--duration", str(duration), "--domain",
-                              str(self.domain), "--transport", ARGS.transport, "--interface", "127.0.0.1",
-                              "--wait-subscriber", "10"] + (["--loop"] if loop else []), stdout=log, stderr=log)
-        self.procs.append(p)
-        self.replays[robot] = p
-
-    def stop(self):
-        for p in self.procs:
-            if p.poll() is None:
-                p.send_signal(signal.SIGTERM)
-        for p in self.procs:
-            try:
-                p.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
-
-
 class ServiceTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -175,8 +122,11 @@ class ServiceTest(unittest.TestCase):
                 raise unittest.SkipTest("simulated dataset missing: %s (CTest fixture SIM_DATA)" % d)
             if not os.path.isfile(os.path.join(d, "gnss", "obs.rnx")) or not os.path.isdir(os.path.join(d, "sky")):
                 raise unittest.SkipTest("dataset %s has no GNSS or sky images (simulator built without them)" % d)
-        cls.svc = Service(cls.tmp.name)
-        cls.svc.start_server(os.path.join(cls.alpha_dir, "dataset.yaml"))
+        cls.svc = Stack(ARGS.bin, cls.tmp.name, ARGS.transport,
+                        http={"rate_limit_rps": 500, "rate_limit_burst": 1000, "keep_alive_max_requests": 1000},
+                        extra_config="robots: {max_robots: 4, stale_after_s: 1.0}\n"
+                                     "estimator: {mode: skygvins, rig_file: %s}\n" % os.path.join(cls.alpha_dir, "dataset.yaml"))
+        cls.svc.start_server()
         cls.py = Client(cls.svc.url, token=cls.svc.token, timeout_s=5)
         # alpha runs longer than bravo, so that bravo can go STALE while alpha stays fresh.
         cls.svc.start_replay("alpha", cls.alpha_dir, ARGS.rate, 600, loop=True)
@@ -386,6 +336,20 @@ class ServiceTest(unittest.TestCase):
         self.assertEqual(status, 200)
         status, hdrs, metrics = self.raw("GET", "/metrics")
         self.assertIn(b'skygvins_samples_received_total{robot="alpha",stream="imu"}', metrics)
+        # The latency breakdown by stage: every stage present, and the stages of a pose add up to
+        # at most its whole latency (medians of parts <= median of the sum does not hold in general,
+        # so compare each stage's median with the total's p99).
+        vals = {}
+        for line in metrics.decode().splitlines():
+            if line.startswith('skygvins_pose_latency_stage_seconds{robot="alpha"') or \
+                    line.startswith('skygvins_pose_latency_seconds{robot="alpha",quantile="0.99"}'):
+                k, v = line.rsplit(" ", 1)
+                vals[k] = float(v)
+        for stage in ("transit", "queue", "reorder", "feed", "visible"):
+            k = 'skygvins_pose_latency_stage_seconds{robot="alpha",stage="%s"}' % stage
+            self.assertIn(k, vals)
+            self.assertGreaterEqual(vals[k], 0.0)
+            self.assertLessEqual(vals[k], vals['skygvins_pose_latency_seconds{robot="alpha",quantile="0.99"}'] + 1e-3, stage)
         print("openapi: %d responses checked" % self.api.checked)
 
     def test_7_sigterm_stops_within_2s(self):

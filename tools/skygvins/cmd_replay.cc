@@ -322,12 +322,27 @@ int RunReplay(int argc, char** argv) {
   fdds::DataWriter* w_truth = w_iono ? b->MakeWriter(dds::Stream::kGroundTruth, &error) : nullptr;
   if (w_truth == nullptr) { std::cerr << "replay: " << error << "\n"; return 1; }
 
+  // Wait until every sensor stream this replay publishes has a subscriber (discovery is per
+  // endpoint, and a server may read images on another participant than IMU), so that the first
+  // samples of no stream are published into the void. Ephemerides are transient-local: a reader
+  // that matches later still gets them.
+  std::vector<std::pair<const char*, fdds::DataWriter*>> streams = {{"imu", w_imu}, {"features", w_feat}};
+  if (sky && !ds.sky_images.empty()) streams.emplace_back("sky_image", w_sky);
+  if (!epochs.empty()) streams.emplace_back("gnss_obs", w_obs);
+  if (!truth.empty()) streams.emplace_back("groundtruth", w_truth);
+  const auto unmatched = [&] {
+    std::string names;
+    for (const auto& [name, w] : streams)
+      if (dds::Bus::MatchedReaders(w) == 0) names += (names.empty() ? "" : ", ") + std::string(name);
+    return names;
+  };
   const auto wait_until = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
-  while (!g_stop && dds::Bus::MatchedReaders(w_imu) == 0 && std::chrono::steady_clock::now() < wait_until) {
+  while (!g_stop && !unmatched().empty() && std::chrono::steady_clock::now() < wait_until) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  if (dds::Bus::MatchedReaders(w_imu) == 0 && !quiet) std::cerr << "replay: no subscriber after " << wait_s << " s, publishing anyway\n";
-  // Let the other topics match too (discovery is per endpoint).
+  if (const std::string missing = unmatched(); !missing.empty() && !quiet)
+    std::cerr << "replay: no subscriber for " << missing << " after " << wait_s << " s, publishing anyway\n";
+  // The readers match this writer on their own discovery of it: a moment for that too.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
 
   uint32_t seq_eph = 0;
