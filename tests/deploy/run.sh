@@ -129,7 +129,11 @@ phase "run server and replay"
 work="$(mktemp -d /tmp/skygvins-deploy.XXXXXX)"
 tag="skygvins-deploy-$$"
 cleanup() {
-  podman rm -f -t 0 "$tag-replay" "$tag-server" >/dev/null 2>&1 || true
+  # One by one, replay first (it uses the server's IPC namespace). (`podman rm -f -t 0 A B` was
+  # seen to return 0 and remove nothing here.)
+  for c in "$tag-replay" "$tag-server"; do
+    if podman container exists "$c"; then podman rm -f "$c" >/dev/null 2>&1 || echo "could not remove container $c" >&2; fi
+  done
   if [ "${SKYGVINS_DEPLOY_KEEP:-0}" = 1 ]; then echo "work dir kept: $work"; else rm -rf "$work"; fi
 }
 trap cleanup EXIT
