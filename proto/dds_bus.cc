@@ -109,6 +109,8 @@ std::string ValidateBusOptions(const BusOptions& o) {
     }
   }
   if (o.participant_name.empty()) return "dds.participant_name: must not be empty";
+  if (o.shm_segment_bytes < 1024 * 1024 || o.shm_segment_bytes > 1024u * 1024 * 1024)
+    return "dds shared-memory segment: must be 1 MiB..1 GiB, got " + std::to_string(o.shm_segment_bytes) + " bytes";
   return "";
 }
 
@@ -142,7 +144,7 @@ std::unique_ptr<Bus> Bus::Create(const BusOptions& o, std::string* error) {
   pq.transport().user_transports.clear();
   if (o.transport != TransportKind::kUdp) {
     auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
-    shm->segment_size(32 * 1024 * 1024);  // holds several 1.3 MB sky images in flight
+    shm->segment_size(o.shm_segment_bytes);
     // Messages a listening port queues before a sender drops best-effort data (Fast DDS default
     // 512). A 3.9 MB sky image is ~60 fragments of 64 KB; four robots' images and IMU bursts
     // overflowed 512 on a loaded machine (IMU samples counted lost). Descriptors are small.

@@ -36,6 +36,10 @@ struct BusOptions {
   std::vector<std::string> interfaces = {"127.0.0.1"};  // UDP interface whitelist (IPv4)
   std::string qos_file;                              // empty: the embedded proto/qos profile
   std::string participant_name = "skygvins";
+  // Shared-memory segment of this participant: every sample it sends occupies it until the readers
+  // have copied it out. 32 MiB holds ~8 sky images (1280x1024 BGR, 3.9 MB); a publisher of several
+  // robots' images needs proportionally more (`skygvins replay` uses 32 MiB per robot).
+  uint32_t shm_segment_bytes = 32u * 1024 * 1024;
 };
 // Empty when valid; otherwise a message naming the offending field.
 std::string ValidateBusOptions(const BusOptions& o);

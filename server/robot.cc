@@ -96,8 +96,10 @@ bool Robot::Offer(IngestSample&& s) {
   const std::string sensor = s.sensor_id;
   const dds::Stream stream = s.stream;
   const bool heavy = s.heavy();
+  const int64_t stamp = s.stamp_ns;
   if (!queue_.TryPush(std::move(s), heavy)) {
     c.dropped++;
+    AtomicMax(dropped_stamp_ns_[i], stamp);
     CountReject(sensor, stream, RejectName(Reject::kQueueFull), "ingest queue full (drop-newest)");
     return false;
   }
@@ -139,7 +141,6 @@ void Robot::Run() {
       std::chrono::duration<double>(config_.robots.stale_after_s)));
   int64_t first_stamp = 0;
   std::deque<IngestSample> batch;
-  const auto feed = [this](IngestSample&& s) { Feed(std::move(s)); };
   const auto idle_flush = std::chrono::duration<double>(std::max(0.2, 2 * config_.ingest.reorder_window_s));
   SteadyClock::time_point last_input = SteadyClock::now();
   SteadyClock::time_point last_publish{};
@@ -153,8 +154,17 @@ void Robot::Run() {
       last_publish = t;
     }
   };
+  // One release can feed many samples (several VIO solves): check the snapshot after each.
+  const auto feed = [&](IngestSample&& s) {
+    Feed(std::move(s));
+    maybe_publish();
+  };
   bool flushed = true;
+  std::array<int64_t, dds::kNumStreams> dropped{};
   while (true) {
+    // Stamps refused by the full queue so far: read before taking the queue, applied after the
+    // batch (so every sample queued before a drop is in the reorder buffer first).
+    for (size_t i = 0; i < dropped.size(); ++i) dropped[i] = dropped_stamp_ns_[i].exchange(0);
     const bool open = queue_.PopAll(&batch, std::chrono::milliseconds(20));
     const auto now = SteadyClock::now();
     for (auto& s : batch) {
@@ -186,6 +196,10 @@ void Robot::Run() {
       }
       reorder_forced_ += reorder.forced() - forced_before;
       maybe_publish();
+    }
+    // After this batch, which holds everything queued before those drops.
+    for (size_t i = 0; i < dropped.size(); ++i) {
+      if (dropped[i] > 0) watermark.Observe(i, dropped[i], now);
     }
     if (!batch.empty()) {
       last_input = now;

@@ -133,6 +133,9 @@ class Robot {
 
   std::array<StreamCounters, dds::kNumStreams> counters_;
   std::array<std::atomic<uint32_t>, dds::kNumStreams> last_seq_{};
+  // Newest stamp per stream refused by the full queue: the stream still advanced, so the worker's
+  // watermark must not wait for that sample (it would hold every stream for the full window).
+  std::array<std::atomic<int64_t>, dds::kNumStreams> dropped_stamp_ns_{};
   std::array<std::atomic<bool>, dds::kNumStreams> have_seq_{};
   mutable std::mutex reject_mu_;
   std::map<RejectKey, int64_t> rejections_;

@@ -27,6 +27,9 @@ def main():
     ap.add_argument("--robots", type=int, default=4)
     ap.add_argument("--duration", type=float, default=30)
     ap.add_argument("--transport", default="shm", choices=["shm", "udp"])
+    ap.add_argument("--replay-per-robot", action="store_true",
+                    help="one replay process per robot (default: one process publishes every robot, decoding each "
+                         "sky image once, so the load generator takes less of this 2-core machine from the server)")
     ap.add_argument("--smoke", action="store_true", help="only check that the benchmark runs (ctest)")
     ap.add_argument("--ingest", default="", help="server ingest settings, YAML flow mapping, e.g. '{watermark: false}'")
     a = ap.parse_args()
@@ -44,7 +47,10 @@ def main():
         try:
             stack.start_server()
             names = ["robot%d" % i for i in range(1, a.robots + 1)]
-            reps = [stack.start_replay(n, dataset, rate=1.0, duration=a.duration) for n in names]
+            if a.replay_per_robot:
+                reps = [stack.start_replay(n, dataset, rate=1.0, duration=a.duration) for n in names]
+            else:
+                reps = [stack.start_replay(names, dataset, rate=1.0, duration=a.duration)]
             t0 = time.monotonic()
             for p in reps:
                 p.wait(timeout=a.duration + 60)
@@ -56,18 +62,18 @@ def main():
             load = os.getloadavg()
         finally:
             stack.stop()
-        published = {}
-        for n in names:
-            with open(os.path.join(work, "replay_%s.log" % n)) as f:
-                mm = re.search(r"published (\d+) samples", f.read())
-                published[n] = int(mm.group(1)) if mm else -1
+        published = {n: -1 for n in names}
+        for p in reps:
+            with open(p.log_path) as f:
+                for mm in re.finditer(r"replay: (\S+): published (\d+) samples", f.read()):
+                    published[mm.group(1)] = int(mm.group(2))
     ok = True
     print("%d robots, %.0f s of data at nominal rates (200 Hz IMU, 20 Hz camera, 10 Hz GNSS, 5 Hz sky 1280x1024), %.1f s wall"
           % (a.robots, a.duration, wall))
     print("%-8s %10s %10s %8s %6s %8s %10s %10s %12s %12s" % ("robot", "published", "received", "dropped", "lost", "refused", "lat p50",
                                                            "lat p99", "sky transit", "sky lag"))
-    print("CPU: server %.1f s, %d replays %.1f s over %.1f s wall on %d cores (load average %.1f)"
-          % (server_cpu or float("nan"), a.robots, replay_cpu, wall, os.cpu_count(), load[0]))
+    print("CPU: server %.1f s, replay (%d process%s) %.1f s over %.1f s wall on %d cores (load average %.1f)"
+          % (server_cpu or float("nan"), len(reps), "es" if len(reps) > 1 else "", replay_cpu, wall, os.cpu_count(), load[0]))
     for n in names:
         lab = '{robot="%s",stream="%s"}'
         # The replay's "published N samples" counts its timeline (sensor streams and ground truth);

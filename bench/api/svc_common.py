@@ -104,12 +104,16 @@ class Stack:
         return self.port
 
     def start_replay(self, robot, dataset, rate=1.0, duration=None, loop=False, wait_subscriber=10):
-        log_path = os.path.join(self.work, "replay_%s.log" % robot)
+        """robot: one id, or a list of ids published by one process (same data, own writers)."""
+        robots = [robot] if isinstance(robot, str) else list(robot)
+        log_path = os.path.join(self.work, "replay_%s.log" % robots[0])
         log = open(log_path, "w")
         self.logs.append(log)
-        cmd = [os.path.join(self.build, "tools", "skygvins", "skygvins"), "replay", "--dataset", dataset, "--robot-id", robot,
-               "--rate", str(rate), "--domain", str(self.domain), "--transport", self.transport, "--interface", "127.0.0.1",
-               "--wait-subscriber", str(wait_subscriber)]
+        cmd = [os.path.join(self.build, "tools", "skygvins", "skygvins"), "replay", "--dataset", dataset]
+        for r in robots:
+            cmd += ["--robot-id", r]
+        cmd += ["--rate", str(rate), "--domain", str(self.domain), "--transport", self.transport, "--interface", "127.0.0.1",
+                "--wait-subscriber", str(wait_subscriber)]
         if duration is not None:
             cmd += ["--duration", str(duration)]
         if loop:
@@ -117,7 +121,8 @@ class Stack:
         p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
         p.log_path = log_path
         self.procs.append(p)
-        self.replays[robot] = p
+        for r in robots:
+            self.replays[r] = p
         return p
 
     def get(self, path):

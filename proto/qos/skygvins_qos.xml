@@ -8,7 +8,7 @@
     still receives the last set of every satellite (KEEP_LAST depth covers a full constellation set).
   * Images (forward camera 20 Hz, sky camera 5 Hz, up to 1280x1024x3) are larger than one UDP
     datagram and travel in ~20 fragments: under best effort one lost fragment loses the whole image,
-    so these two low-rate streams are RELIABLE with a short KEEP_LAST history (2: a slow reader gets
+    so these two low-rate streams are RELIABLE with a short KEEP_LAST history (4: a slow reader gets
     the newest images, never an unbounded backlog). Their writers use ASYNCHRONOUS publish mode (Fast
     DDS requires it for fragmented data) and dynamic-reusable history memory so the 3.9 MB bound is
     not preallocated per history slot.
@@ -70,9 +70,12 @@
     </data_reader>
 
     <!-- Forward camera images (20 Hz) and sky images (5 Hz, 1280x1024) -->
+    <!-- Writer depth 4: the asynchronous writer thread sends after write() returns; on a loaded
+         host it fell behind by two images now and then and KEEP_LAST 2 overwrote an unsent one
+         (counted lost at the server, 2-12 of 150 per robot with 4 robots). -->
     <data_writer profile_name="skygvins_image_writer">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>50000000</nanosec></max_blocking_time></reliability>

@@ -1,6 +1,7 @@
-// skygvins replay --dataset DIR --robot-id ID [--rate X] [--loop] [options]
+// skygvins replay --dataset DIR --robot-id ID [--robot-id ID2 ...] [--rate X] [--loop] [options]
 // Publishes a dataset folder over Fast DDS with its original timing (or scaled by --rate), as one
-// robot of a fleet: IMU, feature-track frames, sky images and GNSS epochs on the best-effort
+// robot of a fleet (or as several robots with the same data: one process, one decode of every sky
+// image, own writers and sequence numbers per robot; a cheap load generator for fleet benches): IMU, feature-track frames, sky images and GNSS epochs on the best-effort
 // streams, broadcast ephemerides once on the reliable, transient-local topics, and the dataset's
 // ground truth (groundtruth.tum, decimated to 10 Hz, in ECEF) on its own topic for display only.
 #include <algorithm>
@@ -38,7 +39,7 @@ std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
 
 int Usage() {
-  std::cerr << "usage: skygvins replay --dataset DIR --robot-id ID [--rate X] [--loop]\n"
+  std::cerr << "usage: skygvins replay --dataset DIR --robot-id ID [--robot-id ID2 ...] [--rate X] [--loop]\n"
                "         [--domain N] [--transport shm|udp|shm+udp] [--interface ADDR]...\n"
                "         [--wait-subscriber S] [--duration S] [--no-sky] [--no-gnss] [--no-truth] [--quiet]\n"
                "  --rate X             playback speed (1 = original timing; 0 = as fast as possible)\n"
@@ -210,7 +211,8 @@ class SkyPrefetch {
 };
 
 int RunReplay(int argc, char** argv) {
-  std::string dir, robot;
+  std::string dir;
+  std::vector<std::string> robot_ids;
   double rate = 1.0, wait_s = 10.0, duration_s = -1;
   bool loop = false, sky = true, gnss_on = true, truth_on = true, quiet = false;
   dds::BusOptions bus;
@@ -223,7 +225,7 @@ int RunReplay(int argc, char** argv) {
     };
     try {
       if (a == "--dataset") dir = need();
-      else if (a == "--robot-id") robot = need();
+      else if (a == "--robot-id") robot_ids.push_back(need());
       else if (a == "--rate") rate = std::stod(need());
       else if (a == "--loop") loop = true;
       else if (a == "--domain") bus.domain_id = std::stoi(need());
@@ -248,11 +250,18 @@ int RunReplay(int argc, char** argv) {
       return 2;
     }
   }
-  if (dir.empty() || robot.empty()) return Usage();
+  if (dir.empty() || robot_ids.empty()) return Usage();
   if (!(rate >= 0) || rate > 1000) { std::cerr << "replay: --rate must be in 0..1000\n"; return 2; }
-  if (robot.size() > 64 || robot.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.-") != std::string::npos) {
-    std::cerr << "replay: --robot-id must be 1..64 characters of [A-Za-z0-9_.-]\n";
-    return 2;
+  for (const std::string& robot : robot_ids) {
+    if (robot.empty() || robot.size() > 64 ||
+        robot.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.-") != std::string::npos) {
+      std::cerr << "replay: --robot-id must be 1..64 characters of [A-Za-z0-9_.-], got '" << robot << "'\n";
+      return 2;
+    }
+    if (std::count(robot_ids.begin(), robot_ids.end(), robot) > 1) {
+      std::cerr << "replay: --robot-id " << robot << " given twice\n";
+      return 2;
+    }
   }
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
@@ -309,31 +318,50 @@ int RunReplay(int argc, char** argv) {
   std::stable_sort(timeline.begin(), timeline.end(), [](const Event& a, const Event& b) { return a.t_ns < b.t_ns; });
   if (timeline.empty()) { std::cerr << "replay: " << dir << ": nothing to publish\n"; return 1; }
 
-  bus.participant_name = "skygvins-replay-" + robot;
+  bus.participant_name = "skygvins-replay-" + robot_ids.front();
+  // Each robot's images in flight need their own room in the segment (see BusOptions).
+  bus.shm_segment_bytes = static_cast<uint32_t>(std::min<size_t>(robot_ids.size(), 16) * 32u * 1024 * 1024);
   auto b = dds::Bus::Create(bus, &error);
   if (!b) { std::cerr << "replay: " << error << "\n"; return 1; }
-  fdds::DataWriter* w_imu = b->MakeWriter(dds::Stream::kImu, &error);
-  fdds::DataWriter* w_feat = w_imu ? b->MakeWriter(dds::Stream::kFeatures, &error) : nullptr;
-  fdds::DataWriter* w_sky = w_feat ? b->MakeWriter(dds::Stream::kSkyImage, &error) : nullptr;
-  fdds::DataWriter* w_obs = w_sky ? b->MakeWriter(dds::Stream::kGnssObs, &error) : nullptr;
-  fdds::DataWriter* w_kep = w_obs ? b->MakeWriter(dds::Stream::kKeplerEph, &error) : nullptr;
-  fdds::DataWriter* w_glo = w_kep ? b->MakeWriter(dds::Stream::kGlonassEph, &error) : nullptr;
-  fdds::DataWriter* w_iono = w_glo ? b->MakeWriter(dds::Stream::kIono, &error) : nullptr;
-  fdds::DataWriter* w_truth = w_iono ? b->MakeWriter(dds::Stream::kGroundTruth, &error) : nullptr;
-  if (w_truth == nullptr) { std::cerr << "replay: " << error << "\n"; return 1; }
+  // One writer per stream and robot (a shared writer's short image history would let one robot's
+  // images overwrite another's before delivery), with the robot's own sequence numbers.
+  struct RobotOut {
+    std::string id;
+    fdds::DataWriter *imu = nullptr, *feat = nullptr, *sky = nullptr, *obs = nullptr, *kep = nullptr, *glo = nullptr,
+                     *iono = nullptr, *truth = nullptr;
+    uint32_t seq_imu = 0, seq_feat = 0, seq_sky = 0, seq_obs = 0, seq_truth = 0;
+  };
+  std::vector<RobotOut> outs;
+  for (const std::string& id : robot_ids) {
+    RobotOut o;
+    o.id = id;
+    for (auto [w, stream] : {std::pair{&o.imu, dds::Stream::kImu}, std::pair{&o.feat, dds::Stream::kFeatures},
+                        std::pair{&o.sky, dds::Stream::kSkyImage}, std::pair{&o.obs, dds::Stream::kGnssObs},
+                        std::pair{&o.kep, dds::Stream::kKeplerEph}, std::pair{&o.glo, dds::Stream::kGlonassEph},
+                        std::pair{&o.iono, dds::Stream::kIono}, std::pair{&o.truth, dds::Stream::kGroundTruth}}) {
+      *w = b->MakeWriter(stream, &error);
+      if (*w == nullptr) { std::cerr << "replay: " << error << "\n"; return 1; }
+    }
+    outs.push_back(o);
+  }
 
   // Wait until every sensor stream this replay publishes has a subscriber (discovery is per
   // endpoint, and a server may read images on another participant than IMU), so that the first
   // samples of no stream are published into the void. Ephemerides are transient-local: a reader
   // that matches later still gets them.
-  std::vector<std::pair<const char*, fdds::DataWriter*>> streams = {{"imu", w_imu}, {"features", w_feat}};
-  if (sky && !ds.sky_images.empty()) streams.emplace_back("sky_image", w_sky);
-  if (!epochs.empty()) streams.emplace_back("gnss_obs", w_obs);
-  if (!truth.empty()) streams.emplace_back("groundtruth", w_truth);
+  std::vector<std::pair<const char*, fdds::DataWriter*>> streams;
+  for (const RobotOut& o : outs) {
+    streams.emplace_back("imu", o.imu);
+    streams.emplace_back("features", o.feat);
+    if (sky && !ds.sky_images.empty()) streams.emplace_back("sky_image", o.sky);
+    if (!epochs.empty()) streams.emplace_back("gnss_obs", o.obs);
+    if (!truth.empty()) streams.emplace_back("groundtruth", o.truth);
+  }
   const auto unmatched = [&] {
     std::string names;
     for (const auto& [name, w] : streams)
-      if (dds::Bus::MatchedReaders(w) == 0) names += (names.empty() ? "" : ", ") + std::string(name);
+      if (dds::Bus::MatchedReaders(w) == 0 && names.find(name) == std::string::npos)
+        names += (names.empty() ? "" : ", ") + std::string(name);
     return names;
   };
   const auto wait_until = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
@@ -345,36 +373,47 @@ int RunReplay(int argc, char** argv) {
   // The readers match this writer on their own discovery of it: a moment for that too.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
 
+  // Writes one message as every robot: robot id, the robot's sequence number and a fresh publish
+  // time in the header (the payload is built, and a sky image decoded and copied, once).
+  const auto write_all = [&](auto& m, fdds::DataWriter* RobotOut::*w, uint32_t* seq_shared, uint32_t RobotOut::*seq) {
+    for (RobotOut& o : outs) {
+      m.header().robot_id(o.id);
+      m.header().seq(seq != nullptr ? (o.*seq)++ : *seq_shared);
+      m.header().publish_ns(dds::WallClockNs());
+      (o.*w)->write(&m);
+    }
+    if (seq_shared != nullptr) ++*seq_shared;
+  };
   uint32_t seq_eph = 0;
   for (const auto& k : nav.AllKepler()) {
-    auto m = ToDds(k, robot, seq_eph++);
-    w_kep->write(&m);
+    auto m = ToDds(k, robot_ids.front(), 0);
+    write_all(m, &RobotOut::kep, &seq_eph, nullptr);
   }
   for (const auto& g : nav.AllGlonass()) {
-    auto m = ToDds(g, robot, seq_eph++);
-    w_glo->write(&m);
+    auto m = ToDds(g, robot_ids.front(), 0);
+    write_all(m, &RobotOut::glo, &seq_eph, nullptr);
   }
   uint32_t seq_iono = 0;
   for (const auto& [iono, gid] : {std::pair{nav.iono_gps, skygvins_dds::GNSS_ID_GPS}, std::pair{nav.iono_beidou, skygvins_dds::GNSS_ID_BEIDOU}}) {
     if (!iono.valid) continue;
     skygvins_dds::KlobucharIono m;
-    FillHeader(m.header(), robot, "gnss0", timeline.front().t_ns, seq_iono++);
+    FillHeader(m.header(), robot_ids.front(), "gnss0", timeline.front().t_ns, 0);
     m.gnss_id(gid);
     for (int i = 0; i < 4; ++i) {
       m.alpha()[i] = iono.alpha[i];
       m.beta()[i] = iono.beta[i];
     }
-    w_iono->write(&m);
+    write_all(m, &RobotOut::iono, &seq_iono, nullptr);
   }
 
   SkyPrefetch sky_cache(ds.sky_images);
   const dataset::CameraIntrinsics& fwd = ds.info.forward.intrinsics;
   std::map<int64_t, uint32_t> track_len;
-  uint32_t seq_imu = 0, seq_feat = 0, seq_sky = 0, seq_obs = 0, seq_truth = 0;
   int64_t published = 0, skipped_signals = 0;
   const int64_t t0 = timeline.front().t_ns;
   const int64_t span = timeline.back().t_ns - t0 + 5'000'000;  // next loop starts 5 ms after the end
   const auto wall0 = std::chrono::steady_clock::now();
+  const std::string& id0 = robot_ids.front();
   for (int64_t pass = 0; !g_stop; ++pass) {
     const int64_t shift = pass * span;
     for (const Event& ev : timeline) {
@@ -387,19 +426,19 @@ int RunReplay(int argc, char** argv) {
         case Kind::kImu: {
           const auto& s = ds.imu[ev.index];
           skygvins_dds::ImuSample m;
-          FillHeader(m.header(), robot, "imu0", t, seq_imu++);
+          FillHeader(m.header(), id0, "imu0", t, 0);
           m.gyro_radps().x(s.gyro_rad_s.x());
           m.gyro_radps().y(s.gyro_rad_s.y());
           m.gyro_radps().z(s.gyro_rad_s.z());
           m.accel_mps2().x(s.accel_mps2.x());
           m.accel_mps2().y(s.accel_mps2.y());
           m.accel_mps2().z(s.accel_mps2.z());
-          w_imu->write(&m);
+          write_all(m, &RobotOut::imu, nullptr, &RobotOut::seq_imu);
           break;
         }
         case Kind::kFeatures: {
           skygvins_dds::FeatureFrame m;
-          FillHeader(m.header(), robot, "cam0", t, seq_feat++);
+          FillHeader(m.header(), id0, "cam0", t, 0);
           m.width(static_cast<uint32_t>(fwd.width));
           m.height(static_cast<uint32_t>(fwd.height));
           for (size_t i = frames[ev.index].first; i < frames[ev.index].second && m.tracks().size() < 2048; ++i) {
@@ -414,7 +453,7 @@ int RunReplay(int argc, char** argv) {
             tr.track_length(++track_len[o.track_id]);
             m.tracks().push_back(tr);
           }
-          w_feat->write(&m);
+          write_all(m, &RobotOut::feat, nullptr, &RobotOut::seq_feat);
           break;
         }
         case Kind::kSky: {
@@ -425,7 +464,7 @@ int RunReplay(int argc, char** argv) {
             return 1;
           }
           skygvins_dds::SkyImage m;
-          FillHeader(m.header(), robot, "sky0", t, seq_sky++);
+          FillHeader(m.header(), id0, "sky0", t, 0);
           m.width(static_cast<uint32_t>(img.cols));
           m.height(static_cast<uint32_t>(img.rows));
           m.step(static_cast<uint32_t>(img.cols * 3));
@@ -433,22 +472,22 @@ int RunReplay(int argc, char** argv) {
           std::vector<uint8_t>& px = m.pixels();
           px.resize(static_cast<size_t>(img.cols) * 3 * img.rows);
           for (int r = 0; r < img.rows; ++r) std::memcpy(px.data() + static_cast<size_t>(r) * img.cols * 3, img.ptr(r), static_cast<size_t>(img.cols) * 3);
-          w_sky->write(&m);
+          write_all(m, &RobotOut::sky, nullptr, &RobotOut::seq_sky);
           break;
         }
         case Kind::kGnss: {
-          auto m = ToDds(epochs[ev.index], nav, robot, shift, seq_obs++, &skipped_signals);
-          w_obs->write(&m);
+          auto m = ToDds(epochs[ev.index], nav, id0, shift, 0, &skipped_signals);
+          write_all(m, &RobotOut::obs, nullptr, &RobotOut::seq_obs);
           break;
         }
         case Kind::kTruth: {
           skygvins_dds::GroundTruthPose m;
-          FillHeader(m.header(), robot, "truth", t, seq_truth++);
+          FillHeader(m.header(), id0, "truth", t, 0);
           const Eigen::Vector3d& p = truth[ev.index].second;
           m.p_ecef_m().x(p.x());
           m.p_ecef_m().y(p.y());
           m.p_ecef_m().z(p.z());
-          w_truth->write(&m);
+          write_all(m, &RobotOut::truth, nullptr, &RobotOut::seq_truth);
           break;
         }
       }
@@ -457,9 +496,11 @@ int RunReplay(int argc, char** argv) {
     if (!loop) break;
   }
   if (!quiet) {
-    std::cerr << "replay: " << robot << ": published " << published << " samples";
-    if (skipped_signals > 0) std::cerr << " (" << skipped_signals << " GNSS signals without a u-blox signal id skipped)";
-    std::cerr << "\n";
+    for (const RobotOut& o : outs) {
+      std::cerr << "replay: " << o.id << ": published " << published << " samples";
+      if (skipped_signals > 0) std::cerr << " (" << skipped_signals << " GNSS signals without a u-blox signal id skipped)";
+      std::cerr << "\n";
+    }
   }
   // Give best-effort and reliable writers a moment to flush before the participant goes away.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -469,4 +510,4 @@ int RunReplay(int argc, char** argv) {
 }  // namespace
 }  // namespace skygvins
 
-SKYGVINS_REGISTER_COMMAND(replay, "publish a dataset over DDS as one robot (original or scaled timing)", skygvins::RunReplay);
+SKYGVINS_REGISTER_COMMAND(replay, "publish a dataset over DDS as one or several robots (original or scaled timing)", skygvins::RunReplay);
