@@ -8,6 +8,7 @@ issue 6 and say which hold.
 
 usage: table3.py --skygvins BUILD/tools/skygvins/skygvins [--seed 1] [--duration 360]
                  [--work DIR] [--scenarios street01,...] [--modes ...] [--reuse] [--no-check]
+                 [--outage T0]   # also the 60 s GNSS outage check (outage.py) on street01 from T0 s
 """
 import argparse
 import csv
@@ -16,6 +17,9 @@ import re
 import subprocess
 import sys
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import outage  # noqa: E402
 
 SCENARIOS = ["street01", "street02", "street03", "bridge01"]
 MODES = ["vio", "gvins", "skygvins-local", "skygvins-otsu", "skygvins-ours"]
@@ -76,6 +80,8 @@ def main():
     ap.add_argument("--datasets", default="", help="folder holding <scenario>/ datasets to use as they are")
     ap.add_argument("--reuse", action="store_true", help="reuse datasets already in --work")
     ap.add_argument("--no-check", action="store_true", help="print the table only (smoke runs)")
+    ap.add_argument("--outage", type=float, default=-1.0,
+                    help="also run the 60 s GNSS outage check on street01 starting T0 s in (GNSS modes)")
     a = ap.parse_args()
     scenarios = [s for s in a.scenarios.split(",") if s]
     modes = [m for m in a.modes.split(",") if m]
@@ -132,9 +138,22 @@ def main():
             print(f"{LABEL.get(mode, mode):26s}" + "  ".join(f"{c:>20s}" for c in cells))
     print("\nspeed (x real time on one core, CPU time): " + ", ".join(
         f"{s}/{m} {speed[(s, m)]:.1f}" for (s, m) in speed if speed[(s, m)] is not None))
-    if a.no_check:
-        return 0
     fails = []
+    if a.outage >= 0 and "street01" in scenarios:
+        ds = os.path.join(a.datasets, "street01") if a.datasets else os.path.join(a.work, f"street01_seed{a.seed}")
+        print(f"\nGNSS outage {a.outage:.0f}-{a.outage + 60:.0f} s on street01 (DEGRADED on VIO, re-anchor <= 10 epochs, "
+              "no jump >= 3 sigma):")
+        for mode in modes:
+            if mode == "vio":
+                continue
+            f, info = outage.check(a.skygvins, ds, mode, a.outage, 60.0, a.work)
+            print(f"  {mode:16s} " + ("ok  " if not f else "FAIL") + "  " + ", ".join(
+                f"{k} {v:.2f}" if isinstance(v, float) else f"{k} {v}" for k, v in info.items()))
+            fails += f
+    if a.no_check:
+        for f in fails:
+            print("  FAIL " + f)
+        return 0
 
     def get(s, m):
         return ate.get((s, m))

@@ -56,7 +56,9 @@ EstimatorOptions EffectiveOptions(EstimatorOptions o) {
 GnssWindowOptions MakeWindowOptions(const EstimatorOptions& o) {
   GnssWindowOptions w;
   w.robust = o.mode == EstimatorMode::kSkyGvins;
-  w.min_satellites = o.gnss.min_satellites;
+  // The window fuses an epoch with any number of satellites (GVINS gains from even one: the VIO
+  // holds the position, clock factors tie the receiver clocks across epochs).
+  w.min_satellites = 1;
   w.lever_arm_b = o.p_b_antenna;
   return w;
 }
@@ -123,6 +125,10 @@ struct Estimator::Impl {
   std::unique_ptr<vio::VioEstimator> vio_;
   std::string vio_error;
   int vio_resets_seen = 0;
+  // The VIO failed (its failure detection reset it) and has not re-initialized yet: with no fresh
+  // GNSS fix the estimator is LOST, with one DEGRADED (GNSS fix only).
+  bool vio_failed = false;
+  std::string vio_failure_reason;
   TimeNs last_gnss_seen_t = 0;  // latest GNSS epoch processed (usable or not)
 
   // Global state of the first implementation: SPP fix + Doppler velocity, IMU attitude.
@@ -303,6 +309,8 @@ struct Estimator::Impl {
     const vio::VioHealth h = vio_->Health();
     if (h.num_resets > vio_resets_seen) {
       vio_resets_seen = h.num_resets;
+      vio_failed = true;  // cleared once the VIO is valid again
+      vio_failure_reason = h.last_reset_reason;
       snap.resets++;
       snap.last_reset_reason = "VIO reset: " + h.last_reset_reason;
       aligner.Reset("VIO reset");
@@ -337,6 +345,11 @@ struct Estimator::Impl {
     last_epoch_t = t;
     if (Tight()) {
       gnss_win->AddEpoch(r);  // factors enter the window at the next solve
+      if (!r.has_fix && r.meas_without_fix)
+        for (const GnssMeasurement& m : r.meas) {
+          r.sats[m.record_index].reason = SatReason::kUsed;
+          r.sats[m.record_index].used = true;
+        }
     } else if (local) {
       aligner.AddEpoch(r, *local);
       if (gnss_win && aligner.aligned()) {
@@ -549,8 +562,10 @@ struct Estimator::Impl {
     snap.state = EstimatorState::kDegraded;
     std::ostringstream os;
     if (age >= opt.gnss.stale_after_s) {
-      os << "GNSS absent or unusable for " << age << " s (" << (gnss_wait_reason.empty() ? "no epochs" : gnss_wait_reason)
-         << "); no VIO to bridge it (" << vio_error << ")";
+      // Nothing holds the position any more: no fresh GNSS and no VIO to bridge the gap.
+      snap.state = EstimatorState::kLost;
+      os << "LOST: GNSS absent or unusable for " << age << " s ("
+         << (gnss_wait_reason.empty() ? "no epochs" : gnss_wait_reason) << "); no VIO to bridge it (" << vio_error << ")";
     } else {
       // Not GNSS_VIO: nothing visual-inertial is fused without a forward camera.
       os << "GNSS only (per-epoch fix + IMU attitude): " << vio_error;
@@ -566,8 +581,17 @@ struct Estimator::Impl {
       std::string reasons;
       for (const std::string& r : h.reasons) reasons += (reasons.empty() ? "" : "; ") + r;
       snap.state_reason = "VIO initializing: " + (reasons.empty() ? std::string("waiting for camera and IMU") : reasons);
+      if (vio_failed) {
+        // Tracking was lost (VIO failure detection reset it). A fresh per-epoch GNSS fix still
+        // gives a global position (DEGRADED); without one nothing holds the pose: LOST.
+        const bool fix_fresh = opt.mode != EstimatorMode::kVio && has_fix && NsToSec(now - fix_t) < opt.gnss.stale_after_s;
+        snap.state = fix_fresh ? EstimatorState::kDegraded : EstimatorState::kLost;
+        snap.state_reason = std::string(fix_fresh ? "VIO failed, per-epoch GNSS fix only" : "LOST: VIO failed and no fresh GNSS fix") +
+                            " (" + vio_failure_reason + "); re-initializing: " + snap.state_reason;
+      }
       return;
     }
+    vio_failed = false;
     if (opt.mode == EstimatorMode::kVio) {
       snap.state = EstimatorState::kVio;
       snap.state_reason = "visual-inertial odometry (vio mode)";

@@ -63,6 +63,33 @@ bool IsInf(double v) { return std::isinf(v); }
 
 }  // namespace
 
+ReceiverStd ReportedOrDerivedStd(const gnss::SignalObs& sig, const GnssOptions& g) {
+  ReceiverStd r;
+  const bool cn0 = g.std_from_cn0 && std::isfinite(sig.cn0_dbhz) && sig.cn0_dbhz > 0.0;
+  const double scale = cn0 ? std::sqrt(std::pow(10.0, (g.std_ref_cn0_dbhz - sig.cn0_dbhz) / 10.0)) : 0.0;
+  if (std::isfinite(sig.pseudorange_std_m)) {
+    r.code_m = sig.pseudorange_std_m;
+  } else if (cn0) {
+    r.code_m = g.code_std_at_ref_m * scale;
+    r.code_from_cn0 = true;
+  } else {
+    r.code_m = g.default_code_std_m;
+  }
+  if (std::isfinite(sig.doppler_std_hz)) {
+    r.doppler_hz = sig.doppler_std_hz;
+  } else if (cn0) {
+    r.doppler_hz = g.doppler_std_at_ref_hz * scale;
+    r.doppler_from_cn0 = true;
+  } else {
+    r.doppler_hz = g.default_doppler_std_hz;
+  }
+  return r;
+}
+
+namespace {
+
+}  // namespace
+
 GnssFrontEnd::GnssFrontEnd(const EstimatorOptions& options) : opt_(options) {
   store_.windows.gps_s = opt_.gnss.max_ephemeris_age_s;
   store_.windows.galileo_s = std::max(opt_.gnss.max_ephemeris_age_s, store_.windows.galileo_s);
@@ -121,6 +148,7 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
     gnss::SatState st;
     double freq_hz;
     double pr_corr;  // pseudorange + c*(dt_sat - tgd): still contains iono/tropo
+    ReceiverStd std;
   };
   std::vector<Cand> cands;
   std::map<SatId, int> new_lock;
@@ -156,11 +184,19 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
       last_lock_s_[so.sat] = sig->lock_time_s;
     }
     new_lock[so.sat] = lock;
-    if (std::isfinite(sig->pseudorange_std_m) && sig->pseudorange_std_m > g.max_code_std_m) {
-      r.reason = SatReason::kCodeStd;
+    if (lock <= 1) lock_start_[so.sat] = t_ns;
+    const ReceiverStd rs = ReportedOrDerivedStd(*sig, g);
+    if (rs.code_m > g.max_code_std_m || rs.doppler_hz > g.max_doppler_std_hz) {
+      // GVINS: a measurement failing the std gate resets the satellite's lock counter, so it must
+      // again be tracked min_lock_epochs consecutive good epochs (ALGORITHMS.md).
+      new_lock[so.sat] = 0;
+      r.reason = rs.code_m > g.max_code_std_m ? SatReason::kCodeStd : SatReason::kDopplerStd;
       continue;
     }
-    if (lock < g.min_lock_epochs) {
+    // GVINS counts 20 epochs of its 10 Hz receiver (2 s); at lower rates the same time suffices.
+    const auto ls = lock_start_.find(so.sat);
+    const double tracked_s = ls != lock_start_.end() ? NsToSec(t_ns - ls->second) : 0.0;
+    if (lock < g.min_lock_epochs && !(lock >= 2 && tracked_s >= g.min_lock_s)) {
       r.reason = SatReason::kLockTime;
       continue;
     }
@@ -194,7 +230,7 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
     const double tau = sig->pseudorange_m / kSpeedOfLight;
     st.p_ecef = gnss::SagnacRotate(st.p_ecef, tau);
     st.v_ecef = gnss::SagnacRotate(st.v_ecef, tau);
-    cands.push_back(Cand{ri, sig, st, f, sig->pseudorange_m + kSpeedOfLight * (st.clock_bias_s - tgd)});
+    cands.push_back(Cand{ri, sig, st, f, sig->pseudorange_m + kSpeedOfLight * (st.clock_bias_s - tgd), rs});
   }
   lock_count_ = std::move(new_lock);
 
@@ -262,14 +298,13 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
     // n_si: broadcast accuracy index relative to a nominal 2 m URA; n_p, n_d: receiver-reported
     // std relative to GVINS' normalisers (0.16 m code, 0.256 Hz Doppler; ALGORITHMS.md).
     const double n_si = std::max(1.0, c.st.ura_m / 2.0);
-    const double code_std = std::isfinite(c.sig->pseudorange_std_m) ? c.sig->pseudorange_std_m : g.default_code_std_m;
+    const double code_std = c.std.code_m;
     m.pr_sigma_m = std::max(0.1, n_si * code_std / (sin_el * sin_el));
     const double lambda = kSpeedOfLight / c.freq_hz;
-    if (std::isfinite(c.sig->doppler_hz) &&
-        !(std::isfinite(c.sig->doppler_std_hz) && c.sig->doppler_std_hz > g.max_doppler_std_hz)) {
+    if (std::isfinite(c.sig->doppler_hz)) {
       m.has_doppler = true;
       m.range_rate_mps = -lambda * c.sig->doppler_hz + kSpeedOfLight * c.st.clock_drift;
-      const double dop_std = std::isfinite(c.sig->doppler_std_hz) ? c.sig->doppler_std_hz : g.default_doppler_std_hz;
+      const double dop_std = c.std.doppler_hz;
       m.rr_sigma_mps = std::max(0.01, n_si * dop_std * lambda / (sin_el * sin_el));
     }
     m.el_rad = ae.el_rad;
@@ -286,6 +321,10 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
       if (out.sats[meas[i].record_index].reason != SatReason::kFdeExcluded)
         out.sats[meas[i].record_index].reason = SatReason::kGeometry;
     out.why_no_fix = fde.why;
+    if (prior_ecef && !meas.empty()) {
+      out.meas = std::move(meas);
+      out.meas_without_fix = true;
+    }
     return out;
   }
   out.has_fix = true;

@@ -21,6 +21,16 @@ namespace skygvins::fusion {
 // One satellite measurement ready for a factor: satellite state at transmit time (ECEF, Sagnac
 // applied in the factor), corrected pseudorange (sat clock, TGD, iono, tropo already removed except
 // the receiver clock), Doppler as range rate, and sigmas from the paper's eqs. 5-6.
+// Receiver-reported code / Doppler standard deviation, or, when the receiver reports none (RINEX),
+// the one derived from C/N0 (GnssOptions::std_from_cn0), or the configured defaults.
+struct ReceiverStd {
+  double code_m = 1.0;
+  double doppler_hz = 0.2;
+  bool code_from_cn0 = false;
+  bool doppler_from_cn0 = false;
+};
+ReceiverStd ReportedOrDerivedStd(const gnss::SignalObs& sig, const GnssOptions& g);
+
 struct GnssMeasurement {
   SatId sat;
   int clock_index = 0;                  // 0 G, 1 R, 2 E, 3 C
@@ -52,6 +62,10 @@ struct GnssEpochResult {
   bool sky_used = false;                // a sky mask contributed verdicts
   std::string sky_status;               // e.g. "mask from 0.04 s away", "no sky image within 0.25 s"
   int fde_excluded = 0;
+  // No fix (too few satellites or GDOP), but the preselected measurements are in meas for tight
+  // coupling, which fuses even a single satellite (GVINS; the window holds the position). Their
+  // records keep reason GEOMETRY until the estimator fuses them.
+  bool meas_without_fix = false;
 };
 
 // Answers, for a satellite (ECEF, reception-time frame) seen from a receiver (ECEF), LOS / NLOS /
@@ -79,13 +93,17 @@ class GnssFrontEnd {
                           const SkyQuery& sky);
 
   const gnss::EphemerisStore& store() const { return store_; }
-  void ResetTracking() { lock_count_.clear(); }
+  void ResetTracking() {
+    lock_count_.clear();
+    lock_start_.clear();
+  }
 
  private:
   EstimatorOptions opt_;
   gnss::EphemerisStore store_;
   std::map<SatId, int> lock_count_;     // consecutive epochs with a valid pseudorange
   std::map<SatId, double> last_lock_s_;
+  std::map<SatId, TimeNs> lock_start_;  // first epoch of the current lock
 };
 
 }  // namespace skygvins::fusion

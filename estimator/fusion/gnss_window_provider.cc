@@ -54,12 +54,13 @@ Eigen::Vector3d GnssWindowProvider::ToEcef(const Eigen::Vector3d& p_w) const {
 
 void GnssWindowProvider::AddEpoch(const GnssEpochResult& r) {
   if (!initialized_) return;
-  if (!r.has_fix || r.meas.size() < static_cast<size_t>(opt_.min_satellites)) return;
+  if (!(r.has_fix || r.meas_without_fix) || r.meas.size() < static_cast<size_t>(opt_.min_satellites)) return;
   if (!epochs_.empty() && r.t_ns <= epochs_.back()->t_ns) return;
   auto e = std::make_unique<Epoch>();
   e->t_ns = r.t_ns;
   e->meas = r.meas;
-  e->drift = r.clock_drift_mps;
+  // Without a fix there is no Doppler velocity solution: start from the previous epoch's drift.
+  e->drift = r.has_fix || epochs_.empty() ? r.clock_drift_mps : epochs_.back()->drift;
   epochs_.push_back(std::move(e));
 }
 

@@ -32,10 +32,15 @@ namespace skygvins::fusion {
 struct GnssWindowOptions {
   bool robust = true;               // Huber on whitened GNSS residuals (false: GVINS behaviour)
   double huber_whitened = 2.0;      // Huber threshold in sigmas
-  double clock_sigma_m = 2.0;       // bias-drift consistency per epoch pair (m per sqrt(s) of gap)
+  // Bias-drift consistency per epoch pair, m per sqrt(s) of gap: 0.02 m at 10 Hz as GVINS
+  // (DtDdtFactor information 50 per pair). Tying each system's clock to the shared drift keeps the
+  // inter-system biases constant across the window, so in a canyon every satellite informs the
+  // position instead of being absorbed by its system's clock. A TCXO with the simulator's drift
+  // random walk (2e-10 s/s/sqrt(s)) departs from the drift-integrated bias by mm over 0.1 s.
+  double clock_sigma_m = 0.063;
   double drift_sigma = 0.1;         // GVINS sigma_ddt, m/s/sqrt(s)
   double max_epoch_gap_s = 2.0;     // no clock factor across a larger gap between epochs
-  int min_satellites = 5;           // epochs with fewer measurements add no factors
+  int min_satellites = 1;           // epochs with fewer measurements add no factors (GVINS: any)
   Eigen::Vector3d lever_arm_b = Eigen::Vector3d::Zero();
 };
 

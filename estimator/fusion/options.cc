@@ -54,8 +54,13 @@ bool EstimatorOptions::Validate(std::string* why) const {
     return Fail(why, Kv("gnss.los_elevation_mask_deg", g.los_elevation_mask_deg, "must be in [0, elevation_mask_deg]"));
   if (!(g.default_code_std_m > 0.0) || !(g.default_doppler_std_hz > 0.0))
     return Fail(why, "gnss.default_code_std_m and gnss.default_doppler_std_hz must be > 0");
+  if (g.std_from_cn0 && (!(g.code_std_at_ref_m > 0.0) || !(g.doppler_std_at_ref_hz > 0.0) ||
+                         !(g.std_ref_cn0_dbhz > 0.0 && g.std_ref_cn0_dbhz < 80.0)))
+    return Fail(why, "gnss.code_std_at_ref_m, gnss.doppler_std_at_ref_hz must be > 0 and gnss.std_ref_cn0_dbhz in (0, 80)");
   if (!(g.max_code_std_m > 0.0)) return Fail(why, Kv("gnss.max_code_std_m", g.max_code_std_m, "must be > 0"));
   if (!(g.max_doppler_std_hz > 0.0)) return Fail(why, Kv("gnss.max_doppler_std_hz", g.max_doppler_std_hz, "must be > 0"));
+  if (!(g.min_lock_s >= 0.0 && g.min_lock_s <= 600.0))
+    return Fail(why, Kv("gnss.min_lock_s", g.min_lock_s, "must be in [0, 600]"));
   if (g.min_lock_epochs < 0 || g.min_lock_epochs > 1000)
     return Fail(why, Kv("gnss.min_lock_epochs", g.min_lock_epochs, "must be in [0, 1000]"));
   if (!(g.max_ephemeris_age_s > 0.0) || !(g.max_glonass_ephemeris_age_s > 0.0))

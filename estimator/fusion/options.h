@@ -22,10 +22,23 @@ struct GnssOptions {
   double elevation_mask_deg = 15.0;        // used in gvins mode and as the UNKNOWN fallback
   double los_elevation_mask_deg = 5.0;     // satellites the sky mask calls LOS still need this
   double default_code_std_m = 1.0;         // when the receiver reports no code std (RINEX)
-  double default_doppler_std_hz = 0.2;     // when the receiver reports no Doppler std
+  double default_doppler_std_hz = 0.2;     // when the receiver reports no Doppler std and no C/N0
+  // When the receiver reports no standard deviations (RINEX carries none) but C/N0, derive them
+  // as a tracking receiver does (u-blox RAWX prStdev/doStdev grow as C/N0 drops): thermal-noise
+  // DLL/FLL jitter scales with 1/sqrt(C/N0) (Kaplan & Hegarty, Understanding GPS, 2nd ed., 5.6;
+  // the sigma-epsilon model, Hartinger & Brunner 1999, GPS Solutions 2(4)):
+  //   std = ref_std * sqrt(10^((ref_cn0 - C/N0) / 10)).
+  // Used by every GNSS mode (GVINS weights and pre-gates by the receiver std; this is that std).
+  bool std_from_cn0 = true;
+  double std_ref_cn0_dbhz = 45.0;
+  double code_std_at_ref_m = 0.5;          // low-cost L1 receiver at 45 dB-Hz (simulator default too)
+  double doppler_std_at_ref_hz = 0.1;
   double max_code_std_m = 2.0;             // GVINS pre-gating (ALGORITHMS.md)
   double max_doppler_std_hz = 2.0;         // GVINS pre-gating
-  int min_lock_epochs = 5;                 // consecutive epochs tracked (GVINS uses 20 at 10 Hz)
+  // Consecutive epochs tracked with code/Doppler std within the limits above (GVINS: 20; a failed
+  // std gate or a lock-time decrease restarts the count).
+  int min_lock_epochs = 20;
+  double min_lock_s = 2.0;                 // or tracked this long (>= 2 epochs): 20 epochs of 10 Hz
   double max_ephemeris_age_s = 7200.0;     // |t - toe| for GPS/Galileo/BeiDou (RTKLIB 7200 s GPS)
   double max_glonass_ephemeris_age_s = 1800.0;  // RTKLIB
   bool use_gps = true, use_glonass = true, use_galileo = true, use_beidou = true;

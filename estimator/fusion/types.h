@@ -95,7 +95,7 @@ enum class SatReason : uint8_t {
   kUnhealthy,          // ephemeris health flag set
   kUnsupportedSystem,  // QZSS/SBAS or a system disabled in the options
   kCodeStd,            // code standard deviation above the limit
-  kDopplerStd,         // Doppler standard deviation above the limit (pseudorange still usable)
+  kDopplerStd,         // Doppler standard deviation above the limit (GVINS drops the satellite)
   kLockTime,           // tracked for fewer epochs / less time than required
   kLowElevation,       // below the elevation mask
   kNlos,               // sky mask says NLOS

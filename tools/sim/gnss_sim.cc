@@ -46,6 +46,7 @@ struct Path {
   double extra_m = 0;
   Eigen::Vector3d mirror_enu = Eigen::Vector3d::Zero();  // mirrored antenna (NLOS) or antenna (LOS)
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();      // facade normal (NLOS)
+  uint64_t facade = 0;                                   // reflector key (NLOS)
 };
 
 class GnssHook final : public SensorHook {
@@ -159,9 +160,15 @@ class GnssHook final : public SensorHook {
       tr.iono_m = gnss::KlobucharDelayL1(ctx_.nav->iono_gps, t_rx, rcv_lla, ae) * (f_l1 / f) * (f_l1 / f);
       tr.tropo_m = gnss::SaastamoinenDelay(rcv_lla, ae.el_rad);
       // C/N0: 33 + 14 sin(el) dB-Hz for LOS (typical patch antenna + u-blox: ~34 at 5 deg, ~47 at
-      // zenith); a reflection loses 8-16 dB (reflection coefficient and polarisation change).
+      // zenith); a reflection loses 8-16 dB (reflection coefficient and polarisation change). The
+      // loss belongs to the reflector: fixed per (satellite, facade), 8-16 dB, plus +-1 dB per
+      // epoch. Real u-blox M8T data in Berlin (TU Chemnitz smartLoc, /work/shared/data/
+      // urban_gnss_nlos): mean C/N0 LOS 43.8, NLOS 31.4 dB-Hz (12.4 dB lower); NLOS C/N0 changes
+      // by a median 1 dB between 5 Hz epochs (an independent 8-16 dB draw per epoch would flicker
+      // by ~3 dB and across any C/N0 or std gate, unlike a real receiver).
       double cn0 = 33.0 + 14.0 * std::sin(ae.el_rad) + (ctx_.opt.noiseless ? 0.0 : rng_.Normal(1.0));
-      if (path.ok && path.extra_m > 0) cn0 -= ctx_.opt.noiseless ? 12.0 : rng_.Uniform(8.0, 16.0);
+      if (path.ok && path.extra_m > 0)
+        cn0 -= ctx_.opt.noiseless ? 12.0 : ReflectionLossDb(sat, path.facade) + (rng_.Uniform(8.0, 16.0) - 12.0) / 4.0;
       tr.cn0_dbhz = cn0;
       const bool received = path.ok && cn0 >= kTrackThresholdDbHz;
       tr.label = !received ? dataset::SignalLabel::kBlocked
@@ -251,8 +258,20 @@ class GnssHook final : public SensorHook {
       best.extra_m = extra;
       best.mirror_enu = p_m;
       best.normal = n;
+      best.facade = (static_cast<uint64_t>(f.box + 1) << 3) | (static_cast<uint64_t>(f.axis) << 1) | (f.normal_sign > 0 ? 1u : 0u);
     }
     return best;
+  }
+
+  // Reflection loss of one satellite off one facade, 8-16 dB, fixed for the pair (a hash of the
+  // seed, satellite and facade: no random draw, so the GNSS noise stream is not consumed).
+  double ReflectionLossDb(const SatId& sat, uint64_t facade) const {
+    uint64_t x = ctx_.opt.seed * 0x9E3779B97F4A7C15ULL ^ (static_cast<uint64_t>(sat.system) << 56) ^
+                 (static_cast<uint64_t>(sat.prn) << 48) ^ facade;
+    x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;  // splitmix64 finalizer
+    x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+    x ^= x >> 31;
+    return 8.0 + 8.0 * static_cast<double>(x >> 11) * 0x1.0p-53;
   }
 
   const SensorContext& ctx_;

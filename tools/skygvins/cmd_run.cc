@@ -24,6 +24,7 @@
 namespace {
 
 using skygvins::TimeNs;
+using skygvins::Lla;
 namespace fusion = skygvins::fusion;
 namespace dataset = skygvins::dataset;
 namespace gnss = skygvins::gnss;
@@ -32,12 +33,14 @@ void Usage(FILE* out) {
   std::fprintf(out,
                "usage: skygvins run --dataset DIR --mode vio|gvins|skygvins-otsu|skygvins-local|skygvins-ours\n"
                "                    --out EST.tum [--timing FILE.csv] [--sats FILE.csv] [--gnss-outage T0 T1]\n"
-               "                    [--quiet]\n"
+               "                    [--states FILE.csv] [--quiet]\n"
                "  Runs the estimator over a dataset folder (proto/dataset.md) as fast as possible.\n"
                "  Global modes write poses in ENU at the dataset anchor (no alignment needed); vio writes\n"
                "  its local world frame (evaluate with --align se3). --timing writes per-frame processing\n"
                "  time; --sats writes per-epoch satellite verdicts (t_ns,sat,verdict,reason,used,el_deg);\n"
-               "  --gnss-outage drops GNSS epochs between T0 and T1 seconds after the start.\n");
+               "  --gnss-outage drops GNSS epochs between T0 and T1 seconds after the start; --states writes\n"
+               "  per pose the estimator state and the global position, velocity and sigma (ENU at the\n"
+               "  dataset anchor).\n");
 }
 
 bool ToCameraParams(const dataset::CameraIntrinsics& in, skygvins::camera::CameraParams* out, std::string* why) {
@@ -84,7 +87,7 @@ struct Event {
 };
 
 int Run(int argc, char** argv) {
-  std::string dir, mode_text, out_path, timing_path, sats_path;
+  std::string dir, mode_text, out_path, timing_path, sats_path, states_path;
   bool quiet = false;
   double outage_t0 = -1.0, outage_t1 = -1.0;
   for (int i = 1; i < argc; ++i) {
@@ -103,6 +106,8 @@ int Run(int argc, char** argv) {
       timing_path = argv[++i];
     } else if (a == "--sats" && has_value) {
       sats_path = argv[++i];
+    } else if (a == "--states" && has_value) {
+      states_path = argv[++i];
     } else if (a == "--gnss-outage" && i + 2 < argc) {
       char* e1 = nullptr;
       char* e2 = nullptr;
@@ -235,11 +240,40 @@ int Run(int argc, char** argv) {
     }
     sats_out << "timestamp [ns],sat,verdict,reason,used,el_deg\n";
   }
+  // Per published pose: estimator state and the global position with its claimed uncertainty, in
+  // ENU at the dataset anchor (outage / re-anchoring checks in bench/table3/outage.py).
+  std::ofstream states_out;
+  if (!states_path.empty()) {
+    states_out.open(states_path);
+    if (!states_out) {
+      std::fprintf(stderr, "skygvins run: cannot write %s\n", states_path.c_str());
+      return 1;
+    }
+    states_out << "timestamp [ns],state,global_valid,e,n,u,ve,vn,vu,sigma_e,sigma_n,sigma_u\n";
+    states_out.precision(10);
+  }
   TimeNs last_sat_epoch = 0;
   int64_t rejected = 0;
   std::string first_rejection;
   auto collect = [&]() {
-    for (const fusion::PoseEstimate& p : est->TakeNewPoses()) {
+    std::vector<fusion::PoseEstimate> poses = est->TakeNewPoses();
+    if (states_out.is_open() && !poses.empty()) {
+      const fusion::EstimatorSnapshot snap = est->Snapshot();
+      const Lla a = skygvins::EcefToLla(anchor_ecef);
+      const Eigen::Matrix3d R = skygvins::RotEnuFromEcef(a.lat_rad, a.lon_rad);
+      for (const fusion::PoseEstimate& p : poses) {
+        const Eigen::Vector3d e = p.global_valid ? skygvins::EcefToEnu(p.p_ecef, anchor_ecef) : Eigen::Vector3d::Zero();
+        // cov_p_enu is in the ENU frame at the estimate's own anchor; rotate it to the dataset's.
+        const Lla pa = skygvins::EcefToLla(p.anchor_ecef);
+        const Eigen::Matrix3d Rr = R * skygvins::RotEnuFromEcef(pa.lat_rad, pa.lon_rad).transpose();
+        const Eigen::Matrix3d C = Rr * p.cov_p_enu * Rr.transpose();
+        const Eigen::Vector3d v = Rr * p.v_enu;
+        states_out << p.t_ns << ',' << fusion::EstimatorStateName(snap.state) << ',' << (p.global_valid ? 1 : 0) << ','
+                   << e.x() << ',' << e.y() << ',' << e.z() << ',' << v.x() << ',' << v.y() << ',' << v.z() << ','
+                   << std::sqrt(C(0, 0)) << ',' << std::sqrt(C(1, 1)) << ',' << std::sqrt(C(2, 2)) << '\n';
+      }
+    }
+    for (const fusion::PoseEstimate& p : poses) {
       dataset::StampedPose sp;
       sp.t_ns = p.t_ns;
       if (gnss_mode) {

@@ -86,6 +86,17 @@ TEST(EstimatorDataset, GvinsRecoversYawOffsetAndAnchor) {
     const Eigen::Vector3d anchor_est_enu = R_enu_ecef * (p.anchor_ecef - anchor);
     max_anchor_err = std::max(max_anchor_err, (anchor_est_enu - anchor_truth_enu).head<2>().norm());
     sum_pos2 += (R_enu_ecef * (p.p_ecef - anchor) - g.p).squaredNorm();
+    // The global outputs describe one point: LLA is p_ecef, p_enu is p_ecef in the ENU frame at
+    // the published (estimated, moving) anchor, and the anchor itself is where p_w = 0 maps.
+    const Lla a_est = EcefToLla(p.anchor_ecef);
+    const Eigen::Matrix3d R_est = RotEnuFromEcef(a_est.lat_rad, a_est.lon_rad);
+    EXPECT_LT((LlaToEcef(p.lla) - p.p_ecef).norm(), 1e-3);
+    EXPECT_LT((p.anchor_ecef + R_est.transpose() * p.p_enu - p.p_ecef).norm(), 1e-3);
+    EXPECT_LT((R_est * (p.p_ecef - p.anchor_ecef) -
+               Eigen::AngleAxisd(p.yaw_offset_rad, Eigen::Vector3d::UnitZ()) * p.p_w).norm(), 0.01);
+    EXPECT_LT(p.q_enu_b.angularDistance(Eigen::AngleAxisd(p.yaw_offset_rad, Eigen::Vector3d::UnitZ()) * p.q_w_b), 1e-6);
+    EXPECT_TRUE(p.cov_p_enu.isApprox(p.cov_p_enu.transpose(), 1e-9));
+    EXPECT_GT(p.cov_p_enu.diagonal().minCoeff(), 0.0);
   }
   ASSERT_GT(n, 200);
   EXPECT_LT(max_yaw_err * kRadToDeg, 3.0);

@@ -155,15 +155,16 @@ void Feed(Estimator* e, int seconds, bool shuffle, int gnss_until_s = 1 << 30) {
   }
 }
 
-TEST(Estimator, GnssModeInitializesThenDegradesWhenGnssStops) {
+TEST(Estimator, GnssOnlyModeIsLostWhenGnssStops) {
   auto e = Make(EstimatorMode::kGvins);
   EstimatorSnapshot s = e->Snapshot();
   EXPECT_EQ(s.state, EstimatorState::kInitializing);
   EXPECT_NE(s.state_reason.find("GNSS"), std::string::npos) << s.state_reason;
   Feed(e.get(), 20, false, 10);
-  // GNSS stopped at 10 s, IMU went on to 20 s: degraded, with the reason.
+  // GNSS stopped at 10 s, IMU went on to 20 s, no camera: nothing holds the position, LOST,
+  // with the reason (a VIO would have bridged it as DEGRADED).
   s = e->Snapshot();
-  EXPECT_EQ(s.state, EstimatorState::kDegraded) << s.state_reason;
+  EXPECT_EQ(s.state, EstimatorState::kLost) << s.state_reason;
   EXPECT_NE(s.state_reason.find("GNSS absent"), std::string::npos) << s.state_reason;
   bool gnss_stale = false;
   for (const ComponentHealth& h : s.health)
