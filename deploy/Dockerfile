@@ -30,11 +30,22 @@ RUN grep -hv '^\s*#' /tmp/deps/*.txt | sed 's/#.*//; s/\s//g' | grep -v '^$' | s
       && rm -rf /var/lib/apt/lists/*; fi
 # Build arguments after the package layers, so changing them keeps those layers cached.
 ARG JOBS=2
-# Build path; any path works. A ccache directory may be mounted at /ccache during the build
-# (`podman build -v DIR:/ccache`, as tests/deploy/run.sh does) to make rebuilds fast; without it
-# the cache is simply empty. The compiler is identified by content, so a rebuilt build stage
-# (new file times) still hits.
+# Compiler cache. A ccache directory may be mounted at /ccache during the build
+# (`podman build -v DIR:/ccache`); without it the cache is simply empty. tests/deploy/run.sh mounts
+# the host's own ccache and passes the host's layout, so the image build hits what the host's
+# `make test` compiled: ccache keys on the compiler (by default its mtime and size; dpkg installs
+# Debian's gcc-12 with the package's file times, so the same package version matches), on the
+# command line with paths under base_dir made relative, and (hash_dir) on the build directory.
+# SRC_DIR/BUILD_DIR = the host checkout and its build directory, HOST_CCACHE_BASE_DIR/HASH_DIR/
+# COMPILER_CHECK = the host's ccache settings (`ccache -k base_dir` ...). Defaults: any path works.
 ARG SRC_DIR=/src
+ARG BUILD_DIR=build
+ARG HOST_CCACHE_BASE_DIR=auto
+ARG HOST_CCACHE_HASH_DIR=true
+ARG HOST_CCACHE_COMPILER_CHECK=mtime
+# ccache also hashes the locale variables LANG, LC_ALL, LC_CTYPE and LC_MESSAGES (they change the
+# compiler's messages): the host's, as "LANG=C.UTF-8 ..."; empty = none set, as in a bare image.
+ARG HOST_LOCALE=
 ARG TARGETS="skygvins-server skygvins skygvins-cli"
 # The project's default build type, the flags CI builds and tests with (-O2 -g; `install -s` strips
 # the debug info below). Release (-O3) trips a GCC 12 false positive (-Werror=restrict in
@@ -42,20 +53,29 @@ ARG TARGETS="skygvins-server skygvins skygvins-cli"
 ARG BUILD_TYPE=RelWithDebInfo
 WORKDIR ${SRC_DIR}
 COPY . .
-RUN export CCACHE_DIR=/ccache CCACHE_BASEDIR=${SRC_DIR} CCACHE_COMPILERCHECK=content \
- && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE}" \
+RUN export CCACHE_DIR=/ccache CCACHE_COMPILERCHECK="${HOST_CCACHE_COMPILER_CHECK}" \
+      CCACHE_STATSLOG=/tmp/ccache-stats.log \
+ && unset LANG LC_ALL LC_CTYPE LC_MESSAGES && for kv in ${HOST_LOCALE}; do export "$kv"; done \
+ && if [ "${HOST_CCACHE_BASE_DIR}" = auto ]; then export CCACHE_BASEDIR="${SRC_DIR}"; \
+    elif [ -n "${HOST_CCACHE_BASE_DIR}" ]; then export CCACHE_BASEDIR="${HOST_CCACHE_BASE_DIR}"; fi \
+ && if [ "${HOST_CCACHE_HASH_DIR}" = false ]; then export CCACHE_NOHASHDIR=1; else export CCACHE_HASHDIR=1; fi \
+ && dpkg-query -W -f '${Package}:${Architecture} ${Version}\n' | grep -E '^(g\+\+-12|gcc-12|cpp-12|ccache|[^ ]*-dev):' \
+      | sed 's/^/build-package: /' \
+ && cmake -S . -B "${BUILD_DIR}" -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE}" \
       -DSKYGVINS_BUILD_TESTS=OFF -DSKYGVINS_BUILD_BENCH=OFF \
- && cmake --build build -j "${JOBS}" --target ${TARGETS} \
+ && t0=$(date +%s) && cmake --build "${BUILD_DIR}" -j "${JOBS}" --target ${TARGETS} \
+ && echo "compile: $(( $(date +%s) - t0 )) s" \
+ && { ccache --show-log-stats 2>/dev/null | sed -n 's/^/ccache: /p' || true; } \
  && mkdir -p /opt/skygvins/bin /opt/skygvins/lib /opt/skygvins/share/skygvins \
  && for t in ${TARGETS}; do \
-      f="$(find build -type f -name "$t" -perm -u+x | head -1)"; \
+      f="$(find "${BUILD_DIR}" -type f -name "$t" -perm -u+x | head -1)"; \
       test -n "$f" || { echo "no binary for target $t" >&2; exit 1; }; \
       install -s "$f" /opt/skygvins/bin/; \
     done \
  && cp -r web /opt/skygvins/share/skygvins/web \
  && if [ -d proto ]; then mkdir -p /opt/skygvins/share/skygvins/proto \
       && find proto -maxdepth 2 \( -name '*.xml' -o -name '*.yaml' \) -exec cp {} /opt/skygvins/share/skygvins/proto/ \; ; fi \
- && rm -rf build
+ && rm -rf "${BUILD_DIR}" /tmp/ccache-stats.log
 # The shared libraries the programs need that the base image lacks, found by ldd (the closure).
 RUN set -e; cd /opt/skygvins; : > share/skygvins/runtime-packages.txt; \
     ldd bin/* | awk '/=> \//{print $3}' | sort -u | while read -r lib; do \
@@ -92,7 +112,8 @@ ENV SKYGVINS_WEB_DIR=/opt/skygvins/share/skygvins/web \
 USER 10001:10001
 WORKDIR /var/lib/skygvins
 EXPOSE 8080
-# /livez over bash's /dev/tcp: no HTTP client in the image. Port from SKYGVINS_PORT.
+# /livez over bash's /dev/tcp: no HTTP client in the image. SKYGVINS_PORT is only the port this
+# probes (the server takes its port from the config): set it when http.port is not 8080.
 HEALTHCHECK --interval=10s --timeout=3s --start-period=10s --retries=3 \
   CMD ["/bin/bash", "-c", "exec 3<>/dev/tcp/127.0.0.1/${SKYGVINS_PORT:-8080} && printf 'GET /livez HTTP/1.0\\r\\nHost: localhost\\r\\n\\r\\n' >&3 && head -n1 <&3 | grep -q ' 200 '"]
 STOPSIGNAL SIGTERM

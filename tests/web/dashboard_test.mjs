@@ -107,7 +107,13 @@ try {
   await sleep(2000);
   const ev1 = Number(await page.$eval('#stream-status', (e) => e.dataset.events || 0));
   check(ev1 > ev0, `stream events keep arriving without reload (${ev0} -> ${ev1} in 2 s)`);
-  const fleetRows = await page.$$eval('#fleet-table tbody tr', (rs) => rs.map((r) => [...r.cells].map((c) => c.textContent)));
+  // Every robot's pose becomes fresh (< 5 s old) and stays so: a robot still initializing its
+  // VIO window (on a loaded machine that can take several seconds without a new pose) is waited
+  // for, up to --timeout-s; one that never publishes fresh poses fails below.
+  const readFleet = () => page.$$eval('#fleet-table tbody tr', (rs) => rs.map((r) => [...r.cells].map((c) => c.textContent)));
+  const fresh = (rows) => args.robots.every((id) => { const c = rows.find((x) => x[0] === id); return c && /s$/.test(c[4]) && parseFloat(c[4]) < 5; });
+  await until('a fresh pose (< 5 s) for every robot', async () => fresh(await readFleet())).catch(() => null);
+  const fleetRows = await readFleet();
   for (const id of args.robots) {
     const row = fleetRows.find((c) => c[0] === id);
     const ageS = row ? parseFloat(row[4]) : NaN;
@@ -149,8 +155,12 @@ try {
   const apiComps = apiHealth.components ? (Array.isArray(apiHealth.components) ? apiHealth.components.map((c) => c.name ?? c.component) : Object.keys(apiHealth.components)) : [];
   check(apiComps.length > 0 && apiComps.every((n) => comps.some((c) => c[0] === n)),
     `health table shows every component of the API (${apiComps.join(', ')})`);
-  const solveSamples = Number(await page.$eval('#ts-solve', (e) => e.dataset.samples || 0));
-  console.log(`info solve-time samples plotted: ${solveSamples}`);
+  // Solve time: the estimator health component's solve_ms, one sample per new pose time.
+  const solveSamples = await until('solve-time samples', async () => {
+    const n = Number(await page.$eval('#ts-solve', (e) => e.dataset.samples || 0));
+    return n >= 2 && n;
+  }).catch(() => Number(0));
+  check(solveSamples >= 2, `solve time plotted live (${solveSamples} samples)`);
 
   // ---- the sky plot against the API, compared at the same epoch
   const tally = (sats, maskValid) => {
@@ -158,7 +168,9 @@ try {
     for (const s of sats) {
       let v = String(s.verdict || 'UNKNOWN').toUpperCase();
       if (!(v in t) || v === 'used') v = 'UNKNOWN';
-      if (v === 'UNKNOWN' && s.in_image === false && maskValid) v = 'OUT_OF_VIEW';  // the dashboard's documented rule
+      // The dashboard's documented rule (web/js/model.js): the sky module's OUT_OF_VIEW, which the
+      // estimator reports as UNKNOWN with in_image false or with the verdict in `detail`.
+      if (v === 'UNKNOWN' && maskValid && (s.in_image === false || /^OUT_OF_VIEW\b/.test(s.detail || ''))) v = 'OUT_OF_VIEW';
       t[v] += 1;
       if (s.used) t.used += 1;
     }
