@@ -98,7 +98,8 @@ const char* TransportName(TransportKind k) {
 }
 
 std::string ValidateBusOptions(const BusOptions& o) {
-  // RTPS well-known ports: 7400 + 250 * domain must stay below 65535 (RTPS 2.2 section 9.6.1.1).
+  // RTPS well-known ports: 7400 + 250 * domain + 11 + 2 * participant id must stay below 65535
+  // (RTPS 2.2 section 9.6.1.1) for participant ids up to kMaxParticipantsPerHost.
   if (o.domain_id < 0 || o.domain_id > 232) return "dds.domain_id: must be in 0..232, got " + std::to_string(o.domain_id);
   if (o.transport != TransportKind::kShm) {
     if (o.interfaces.empty()) return "dds.interfaces: at least one IPv4 interface address is required for UDP";
@@ -108,6 +109,8 @@ std::string ValidateBusOptions(const BusOptions& o) {
     }
   }
   if (o.participant_name.empty()) return "dds.participant_name: must not be empty";
+  if (o.shm_segment_bytes < 1024 * 1024 || o.shm_segment_bytes > 1024u * 1024 * 1024)
+    return "dds shared-memory segment: must be 1 MiB..1 GiB, got " + std::to_string(o.shm_segment_bytes) + " bytes";
   return "";
 }
 
@@ -141,7 +144,7 @@ std::unique_ptr<Bus> Bus::Create(const BusOptions& o, std::string* error) {
   pq.transport().user_transports.clear();
   if (o.transport != TransportKind::kUdp) {
     auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
-    shm->segment_size(32 * 1024 * 1024);  // holds several 1.3 MB sky images in flight
+    shm->segment_size(o.shm_segment_bytes);
     // Messages a listening port queues before a sender drops best-effort data (Fast DDS default
     // 512). A 3.9 MB sky image is ~60 fragments of 64 KB; four robots' images and IMU bursts
     // overflowed 512 on a loaded machine (IMU samples counted lost). Descriptors are small.
@@ -154,6 +157,11 @@ std::unique_ptr<Bus> Bus::Create(const BusOptions& o, std::string* error) {
     // Room for a few fragmented images in flight (the kernel caps this at net.core.[rw]mem_max).
     udp->sendBufferSize = 4 * 1024 * 1024;
     udp->receiveBufferSize = 4 * 1024 * 1024;
+    // Discovery on loopback is unicast only (lo has no MULTICAST flag in containers): a participant
+    // is found only when its id is within the initial peers range (Fast DDS default 4, ids 0..3).
+    // The server has two participants, each replay one, and a participant whose port is taken moves
+    // to the next id: two robots already used all four, and one clash left a replay undiscovered.
+    udp->maxInitialPeersRange = kMaxParticipantsPerHost;
     pq.transport().user_transports.push_back(udp);
     // Unicast discovery peers on the listed interfaces (participant ids 0..maxInitialPeersRange).
     for (const auto& a : o.interfaces) {

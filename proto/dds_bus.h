@@ -26,12 +26,20 @@ enum class TransportKind { kShm, kUdp, kShmAndUdp };
 std::optional<TransportKind> ParseTransport(std::string_view s);  // "shm", "udp", "shm+udp"
 const char* TransportName(TransportKind k);
 
+// UDP discovery reaches participant ids 0..kMaxParticipantsPerHost-1 on each listed interface
+// (7400 + 250 * 232 + 11 + 2 * 31 < 65535 for the largest domain id).
+inline constexpr int kMaxParticipantsPerHost = 32;
+
 struct BusOptions {
   int domain_id = 0;                                // 0..232 (RTPS port mapping limit)
   TransportKind transport = TransportKind::kShmAndUdp;
   std::vector<std::string> interfaces = {"127.0.0.1"};  // UDP interface whitelist (IPv4)
   std::string qos_file;                              // empty: the embedded proto/qos profile
   std::string participant_name = "skygvins";
+  // Shared-memory segment of this participant: every sample it sends occupies it until the readers
+  // have copied it out. 32 MiB holds ~8 sky images (1280x1024 BGR, 3.9 MB); a publisher of several
+  // robots' images needs proportionally more (`skygvins replay` uses 32 MiB per robot).
+  uint32_t shm_segment_bytes = 32u * 1024 * 1024;
 };
 // Empty when valid; otherwise a message naming the offending field.
 std::string ValidateBusOptions(const BusOptions& o);
