@@ -249,7 +249,8 @@ class FusionPort final : public EstimatorPort {
       s.prn = r.id.prn;
       s.az_deg = r.has_azel ? r.az_rad * kRadToDeg : std::nan("");
       s.el_deg = r.has_azel ? r.el_rad * kRadToDeg : std::nan("");
-      s.in_image = r.has_pixel;
+      // A satellite projected outside the image circle has a pixel but is not in the image.
+      s.in_image = r.has_pixel && r.verdict_reason.rfind("OUT_OF_VIEW", 0) != 0;
       s.u_px = r.has_pixel ? r.pixel.x() : std::nan("");
       s.v_px = r.has_pixel ? r.pixel.y() : std::nan("");
       s.verdict = fusion::SkyVerdictName(r.verdict);
