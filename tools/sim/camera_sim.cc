@@ -49,8 +49,13 @@ ForwardCameraSim::ForwardCameraSim(const World& world, const Trajectory& traj, c
   const double step = 1.0;
   Eigen::Vector3d prev = traj.At(0).p_w;
   double carry = 0;
-  for (double t = 0; t <= traj.duration(); t += 0.05) {
-    const TrajectoryState s = traj.At(t);
+  // The road goes on past the end of the run: continue the band straight ahead for the camera's
+  // range, or the last seconds would look at a road with no texture.
+  const TrajectoryState s_end = traj.At(traj.duration());
+  const double t_end = traj.duration() + opt.max_range_m / std::max(0.5, s_end.v_w.norm());
+  for (double t = 0; t <= t_end; t += 0.05) {
+    TrajectoryState s = traj.At(t);
+    if (t > traj.duration()) s.p_w = s_end.p_w + s_end.v_w.normalized() * std::max(0.5, s_end.v_w.norm()) * (t - traj.duration());
     carry += (s.p_w - prev).norm();
     prev = s.p_w;
     if (carry < step) continue;
