@@ -42,9 +42,10 @@ struct VioOptions {
   double keyframe_parallax_px = 10.0;  // GVINS MIN_PARALLAX
   int keyframe_min_tracks = 20;     // fewer tracked features than this -> keyframe (VINS-Mono)
   // Focal length (px) that converts pixel thresholds and the pixel sigma to the normalized
-  // plane. 0 (default) = the camera's own focal length at the image centre; without a camera
-  // model, VINS-Mono's nominal FOCAL_LENGTH 460.
-  double focal_for_info = 0.0;
+  // plane: VINS-Mono's nominal FOCAL_LENGTH 460 for every camera (default), or 0 = the camera's
+  // own focal length at the image centre (420 px on the simulated camera; one 300 s street01
+  // run diverged with it, so it is not the default until VIO robustness is fixed).
+  double focal_for_info = 460.0;
   double reprojection_sigma_px = 1.5;  // VINS-Mono sqrt_info = FOCAL_LENGTH / 1.5
   double cauchy_scale = 1.0;        // robust loss on vision (GVINS)
   int max_iterations = 8;           // GVINS
