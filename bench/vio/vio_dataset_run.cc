@@ -9,6 +9,7 @@
 #include "estimator/camera/camera_model.h"
 #include "estimator/vio/camera_adapter.h"
 #include "estimator/vio/trajectory_metrics.h"
+#include "tools/dataset/camera_params.h"
 
 namespace skygvins::vio_bench {
 namespace {
@@ -113,19 +114,11 @@ RunReport RunVio(const dataset::Dataset& data, const RunConfig& config) {
     rep.error = "image input: the simulator writes no forward-camera images (cam0/tracks.csv only)";
     return rep;
   }
-  const dataset::CameraIntrinsics& in = data.info.forward.intrinsics;
   camera::CameraParams cp;
-  cp.model = in.model == "kannala_brandt" ? camera::CameraModelType::kKannalaBrandt
-                                          : camera::CameraModelType::kPinholeRadtan;
-  cp.width = in.width;
-  cp.height = in.height;
-  cp.fx = in.fx;
-  cp.fy = in.fy;
-  cp.cx = in.cx;
-  cp.cy = in.cy;
-  cp.alpha = in.alpha;
-  for (int i = 0; i < 4; ++i) cp.dist[i] = in.k[i];
-  cp.fov_deg = in.fov_deg;
+  if (!dataset::ToCameraParams(data.info.forward.intrinsics, &cp, &rep.error)) {
+    rep.error = "dataset.yaml: forward camera: " + rep.error;
+    return rep;
+  }
   std::string err;
   std::shared_ptr<const camera::CameraModel> model(camera::MakeCameraModel(cp, &err));
   if (!model) {

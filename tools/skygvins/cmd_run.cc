@@ -17,6 +17,7 @@
 #include "estimator/fusion/estimator.h"
 #include "estimator/gnss/rinex_nav.h"
 #include "estimator/gnss/rinex_obs.h"
+#include "tools/dataset/camera_params.h"
 #include "tools/dataset/dataset.h"
 #include "tools/dataset/tum.h"
 #include "tools/skygvins/command.h"
@@ -41,28 +42,6 @@ void Usage(FILE* out) {
                "  --gnss-outage drops GNSS epochs between T0 and T1 seconds after the start; --states writes\n"
                "  per pose the estimator state and the global position, velocity and sigma (ENU at the\n"
                "  dataset anchor).\n");
-}
-
-bool ToCameraParams(const dataset::CameraIntrinsics& in, skygvins::camera::CameraParams* out, std::string* why) {
-  using skygvins::camera::CameraModelType;
-  if (in.model == "kannala_brandt") {
-    out->model = CameraModelType::kKannalaBrandt;
-  } else if (in.model == "pinhole") {
-    out->model = CameraModelType::kPinholeRadtan;
-  } else {
-    *why = "camera model '" + in.model + "' not supported";
-    return false;
-  }
-  out->width = in.width;
-  out->height = in.height;
-  out->fx = in.fx;
-  out->fy = in.fy;
-  out->cx = in.cx;
-  out->cy = in.cy;
-  out->alpha = in.alpha;
-  out->dist = {in.k[0], in.k[1], in.k[2], in.k[3], 0.0};
-  out->fov_deg = in.fov_deg;
-  return out->IsValid(why);
 }
 
 double Percentile(std::vector<double> v, double p) {
@@ -153,7 +132,7 @@ int Run(int argc, char** argv) {
   opt.imu.accel_walk = info.imu.accelerometer_random_walk;
   opt.imu.gravity_m_s2 = info.imu.gravity_mps2;
   if (info.forward.enabled) {
-    if (!ToCameraParams(info.forward.intrinsics, &opt.forward.camera, &why)) {
+    if (!dataset::ToCameraParams(info.forward.intrinsics, &opt.forward.camera, &why)) {
       std::fprintf(stderr, "skygvins run: %s/dataset.yaml: cameras.forward.intrinsics: %s\n", dir.c_str(), why.c_str());
       return 1;
     }
@@ -163,7 +142,7 @@ int Run(int argc, char** argv) {
     opt.forward.pixel_noise_px = info.forward.pixel_noise_px > 0 ? info.forward.pixel_noise_px : 1.0;
   }
   if (info.sky.enabled) {
-    if (!ToCameraParams(info.sky.intrinsics, &opt.sky.camera, &why)) {
+    if (!dataset::ToCameraParams(info.sky.intrinsics, &opt.sky.camera, &why)) {
       std::fprintf(stderr, "skygvins run: %s/dataset.yaml: cameras.sky.intrinsics: %s\n", dir.c_str(), why.c_str());
       return 1;
     }

@@ -12,6 +12,7 @@
 #include "estimator/fusion/estimator.h"
 #include "estimator/gnss/rinex_nav.h"
 #include "estimator/gnss/rinex_obs.h"
+#include "tools/dataset/camera_params.h"
 #include "tools/dataset/dataset.h"
 #include "tools/dataset/sky_images.h"
 
@@ -19,21 +20,6 @@ namespace skygvins::fusion::testing {
 
 inline std::string FixtureDir(const std::string& scenario) {
   return std::string(SKYGVINS_BINARY_DIR) + "/testdata/" + scenario;
-}
-
-inline camera::CameraParams ToCamera(const dataset::CameraIntrinsics& in) {
-  camera::CameraParams c;
-  c.model = in.model == "kannala_brandt" ? camera::CameraModelType::kKannalaBrandt : camera::CameraModelType::kPinholeRadtan;
-  c.width = in.width;
-  c.height = in.height;
-  c.fx = in.fx;
-  c.fy = in.fy;
-  c.cx = in.cx;
-  c.cy = in.cy;
-  c.alpha = in.alpha;
-  for (int i = 0; i < 4; ++i) c.dist[i] = in.k[i];
-  c.fov_deg = in.fov_deg;
-  return c;
 }
 
 inline EstimatorOptions OptionsFor(const dataset::DatasetInfo& info, const std::string& mode) {
@@ -46,11 +32,11 @@ inline EstimatorOptions OptionsFor(const dataset::DatasetInfo& info, const std::
   o.imu.gyro_walk = info.imu.gyroscope_random_walk;
   o.imu.accel_walk = info.imu.accelerometer_random_walk;
   o.imu.gravity_m_s2 = info.imu.gravity_mps2;
-  o.forward.camera = ToCamera(info.forward.intrinsics);
+  EXPECT_TRUE(dataset::ToCameraParams(info.forward.intrinsics, &o.forward.camera, &why)) << why;
   o.forward.q_b_c = Eigen::Quaterniond(info.forward.T_b_c.rotation()).normalized();
   o.forward.p_b_c = info.forward.T_b_c.translation();
   o.forward.pixel_noise_px = info.forward.pixel_noise_px > 0 ? info.forward.pixel_noise_px : 1.0;
-  o.sky.camera = ToCamera(info.sky.intrinsics);
+  EXPECT_TRUE(dataset::ToCameraParams(info.sky.intrinsics, &o.sky.camera, &why)) << why;
   o.sky.q_b_sky = Eigen::Quaterniond(info.sky.T_b_c.rotation()).normalized();
   o.p_b_antenna = info.gnss.p_b_ant;
   return o;
