@@ -51,6 +51,11 @@ ARG TARGETS="skygvins-server skygvins skygvins-cli"
 # the debug info below). Release (-O3) trips a GCC 12 false positive (-Werror=restrict in
 # std::string operator+, GCC bug 105651) in code the tests never built that way.
 ARG BUILD_TYPE=RelWithDebInfo
+# podman 4.3 (buildah 1.28) reuses a cached `WORKDIR ${SRC_DIR}` layer built with another SRC_DIR
+# value, and then the cached `COPY . .` of identical sources in that other directory: the build ran
+# in an empty directory when the same commit had been built from another checkout path. A RUN step
+# keys its cache on the build arguments, so this one ties the layers below to the path.
+RUN mkdir -p "${SRC_DIR}"
 WORKDIR ${SRC_DIR}
 COPY . .
 RUN export CCACHE_DIR=/ccache CCACHE_COMPILERCHECK="${HOST_CCACHE_COMPILER_CHECK}" \
