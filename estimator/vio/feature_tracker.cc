@@ -7,6 +7,10 @@
 #include <opencv2/video/tracking.hpp>
 
 namespace skygvins::vio {
+namespace {
+// Largest forward-backward KLT disagreement kept, px (VINS-Fusion feature_tracker: distance <= 0.5).
+constexpr float kFlowBackMaxPx = 0.5f;
+}  // namespace
 
 struct FeatureTracker::State {
   cv::Mat prev;
@@ -38,6 +42,22 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
     const cv::Size win(options_.klt_window, options_.klt_window);
     cv::calcOpticalFlowPyrLK(s.prev, cur, s.pts, next, status, err, win,
                              options_.klt_pyramid_levels);
+    // Forward-backward check (VINS-Fusion FLOW_BACK): track the results back into the previous
+    // frame and keep a point only if it returns to within kFlowBackMaxPx of where it started. It
+    // catches drift along edges and on thin or foreshortened texture, which the F-RANSAC cannot see
+    // when the error runs along the epipolar line (forward motion, points beside the focus of expansion).
+    {
+      std::vector<cv::Point2f> back = s.pts;
+      std::vector<uchar> status_back;
+      std::vector<float> err_back;
+      cv::calcOpticalFlowPyrLK(cur, s.prev, next, back, status_back, err_back, win, options_.klt_pyramid_levels,
+                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01),
+                               cv::OPTFLOW_USE_INITIAL_FLOW);
+      for (size_t i = 0; i < next.size(); ++i) {
+        const cv::Point2f d = back[i] - s.pts[i];
+        if (!status_back[i] || d.x * d.x + d.y * d.y > kFlowBackMaxPx * kFlowBackMaxPx) status[i] = 0;
+      }
+    }
     std::vector<cv::Point2f> prev_kept, next_kept;
     std::vector<uint64_t> ids;
     std::vector<int> age;

@@ -29,3 +29,9 @@ skygvins_add_test(sim_spp_rtklib_test SOURCES spp_rtklib_sim_test.cc DEPS skygvi
                   FIXTURES SIM_DATA TIMEOUT 300)
 target_compile_definitions(sim_spp_rtklib_test PRIVATE SKYGVINS_EXE="$<TARGET_FILE:skygvins>")
 add_dependencies(sim_spp_rtklib_test skygvins)
+# Rendered forward-camera images: geometry, determinism, and the image front end against truth.
+if(TARGET skygvins::vio)
+  skygvins_add_test(sim_forward_images_test SOURCES forward_render_test.cc
+                    DEPS skygvins::sim skygvins::vio skygvins::camera LABELS unit TIMEOUT 300)
+  target_link_libraries(sim_forward_images_test PRIVATE ${OpenCV_LIBS})
+endif()

@@ -1,10 +1,13 @@
 // Readers/writers of tools/dataset: round trips and errors that name file, line and field.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "tools/dataset/csv_util.h"
 #include "tools/dataset/dataset_info.h"
+#include "tools/dataset/forward_images.h"
 #include "tools/dataset/gnss_truth.h"
 #include "tools/dataset/imu_csv.h"
 #include "tools/dataset/tracks_csv.h"
@@ -46,6 +49,64 @@ TEST(DatasetInfo, RoundTripsExactly) {
   EXPECT_EQ(r.gnss.p_b_ant, d.gnss.p_b_ant);
   EXPECT_TRUE(r.forward.T_b_c.isApprox(d.forward.T_b_c, 0));
   EXPECT_EQ(FormatDatasetInfo(r), text);
+}
+
+TEST(DatasetInfo, ForwardImagesFlagRoundTripsAndIsOnlyWrittenWhenSet) {
+  DatasetInfo d = Example();
+  const std::string without = FormatDatasetInfo(d);
+  EXPECT_EQ(without.find("images:"), std::string::npos);  // datasets without images keep their bytes
+  d.forward.images = true;
+  const std::string with = FormatDatasetInfo(d);
+  DatasetInfo r;
+  std::string err;
+  ASSERT_TRUE(ParseDatasetInfo(with, "mem.yaml", &r, &err)) << err;
+  EXPECT_TRUE(r.forward.images);
+  EXPECT_FALSE(r.sky.images);
+  EXPECT_EQ(FormatDatasetInfo(r), with);
+  ASSERT_TRUE(ParseDatasetInfo(without, "mem.yaml", &r, &err)) << err;
+  EXPECT_FALSE(r.forward.images);
+  // Only the forward camera may say it has images.
+  d.forward.images = false;
+  d.sky.images = true;
+  EXPECT_FALSE(ParseDatasetInfo(FormatDatasetInfo(d), "s.yaml", &r, &err));
+  EXPECT_NE(err.find("s.yaml: cameras.sky.images"), std::string::npos) << err;
+}
+
+TEST(ImageList, RoundTripAndErrorsNameLineAndColumn) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(SKYGVINS_BINARY_DIR) / "tests/tools/image_list_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (long long t : {100LL, 200LL}) std::ofstream(dir / (std::to_string(t) + ".png")) << "x";
+  std::ostringstream o;
+  WriteImageListHeader(o);
+  WriteImageListRow(o, 100);
+  WriteImageListRow(o, 200);
+  EXPECT_EQ(o.str(), "#timestamp [ns],filename\n100,100.png\n200,200.png\n");
+  std::vector<StampedFile> files;
+  std::string err;
+  {
+    std::istringstream in(o.str());
+    ASSERT_TRUE(ParseImageList(in, "data.csv", dir.string(), &files, &err)) << err;
+  }
+  ASSERT_EQ(files.size(), 2u);
+  EXPECT_EQ(files[1].t_ns, 200);
+  EXPECT_EQ(files[1].path, (dir / "200.png").string());
+  const std::pair<const char*, const char*> bad[] = {
+      {"100,100.png\n100,100.png\n", "data.csv:2: column timestamp: not strictly increasing"},
+      {"100,101.png\n", "data.csv:1: column filename: '101.png' is not <timestamp>.png"},
+      {"100,100.png\n300,300.png\n", "data.csv:2: column filename: "},
+      {"x,100.png\n", "data.csv:1: column timestamp"},
+      {"100\n", "data.csv:1: expected 2 columns"},
+  };
+  for (const auto& [text, want] : bad) {
+    std::istringstream in(text);
+    EXPECT_FALSE(ParseImageList(in, "data.csv", dir.string(), &files, &err)) << text;
+    EXPECT_NE(err.find(want), std::string::npos) << "got: " << err;
+  }
+  EXPECT_FALSE(ReadImageList((dir / "missing.csv").string(), dir.string(), &files, &err));
+  EXPECT_NE(err.find("missing.csv"), std::string::npos) << err;
+  fs::remove_all(dir);
 }
 
 TEST(DatasetInfo, UnknownKeyIsNamed) {

@@ -12,6 +12,9 @@ bool LoadDataset(const std::string& dir, Dataset* out, std::string* error, const
   if (!ReadDatasetInfo(path(kInfoFile), &d.info, error)) return false;
   if (!ReadImuCsv(path(kImuFile), &d.imu, error)) return false;
   if (d.info.forward.enabled && !ReadTracksCsv(path(kTracksFile), &d.tracks, error)) return false;
+  if (d.info.forward.enabled && d.info.forward.images &&
+      !ReadImageList(path(kForwardImagesCsv), path(kForwardImagesDir), &d.forward_images, error))
+    return false;
   if (d.info.sky.enabled) {
     if (!ListStampedPngs(path(kSkyDir), &d.sky_images, error)) return false;
     if (!ListStampedPngs(path(kSkyGtDir), &d.sky_masks, error)) return false;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "tools/dataset/dataset_info.h"
+#include "tools/dataset/forward_images.h"
 #include "tools/dataset/gnss_truth.h"
 #include "tools/dataset/imu_csv.h"
 #include "tools/dataset/sky_images.h"
@@ -31,6 +32,7 @@ struct Dataset {
   std::vector<ImuSample> imu;
   std::vector<StampedPose> groundtruth;
   std::vector<FeatureObs> tracks;
+  std::vector<StampedFile> forward_images;  // cam0/data/<t_ns>.png when cameras.forward.images (read with ReadPng)
   std::vector<StampedFile> sky_images;  // paths only; read with ReadPng
   std::vector<StampedFile> sky_masks;
   std::vector<GnssTruthRow> gnss_truth;

@@ -88,10 +88,11 @@ void ParseCamera(Ctx& c, const YAML::Node& root, const char* name, CameraInfo* c
     return;
   }
   const std::string p = std::string("cameras.") + name;
-  CheckKeys(c, n, p, {"enabled", "rate_hz", "T_b_c", "pixel_noise_px", "intrinsics"});
+  CheckKeys(c, n, p, {"enabled", "rate_hz", "T_b_c", "pixel_noise_px", "images", "intrinsics"});
   Get(c, n, p, "enabled", &cam->enabled);
   Get(c, n, p, "rate_hz", &cam->rate_hz);
   Get(c, n, p, "pixel_noise_px", &cam->pixel_noise_px, false);
+  Get(c, n, p, "images", &cam->images, false);
   GetPose(c, n, p, "T_b_c", &cam->T_b_c);
   const YAML::Node in = n["intrinsics"];
   const std::string pi = p + ".intrinsics";
@@ -129,7 +130,10 @@ void EmitCamera(std::ostringstream& o, const char* name, const CameraInfo& c) {
     << "    enabled: " << (c.enabled ? "true" : "false") << "\n"
     << "    rate_hz: " << Num(c.rate_hz) << "\n"
     << "    pixel_noise_px: " << Num(c.pixel_noise_px) << "\n"
-    << "    T_b_c: " << PoseText(c.T_b_c) << "\n"
+    << "    T_b_c: " << PoseText(c.T_b_c) << "\n";
+  // Only written when true, so datasets without images keep their exact bytes.
+  if (c.images) o << "    images: true  # cam0/data/<t_ns>.png, listed in cam0/data.csv\n";
+  o
     << "    intrinsics:\n"
     << "      model: " << I.model << "\n"
     << "      width: " << I.width << "\n"
@@ -240,6 +244,7 @@ bool ValidateDatasetInfo(const DatasetInfo& d, std::string* error) {
     if (I.width <= 0 || I.height <= 0) return fail(name + ".intrinsics.width", "image size must be > 0");
     if (!(I.fx > 0) || !(I.fy > 0)) return fail(name + ".intrinsics.fx", "focal lengths must be > 0");
     if (pc->pixel_noise_px < 0) return fail(name + ".pixel_noise_px", "must be >= 0");
+    if (pc->images && pc != &d.forward) return fail(name + ".images", "only the forward camera has rendered images");
   }
   if (d.gnss.enabled) {
     if (!(d.gnss.rate_hz > 0 && d.gnss.rate_hz <= 20)) return fail("gnss.rate_hz", "must be in (0, 20]");

@@ -30,6 +30,7 @@ struct CameraInfo {
   CameraIntrinsics intrinsics;
   Eigen::Isometry3d T_b_c = Eigen::Isometry3d::Identity();  // camera pose in the body frame
   double pixel_noise_px = 0;                               // forward camera: track noise sigma
+  bool images = false;  // forward camera: rendered images in cam0/data/<t_ns>.png listed in cam0/data.csv
 };
 
 struct ImuInfo {

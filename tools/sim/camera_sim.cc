@@ -93,6 +93,18 @@ ForwardCameraSim::ForwardCameraSim(const World& world, const Trajectory& traj, c
   }
 }
 
+void ForwardCameraSim::LandmarksNear(const Eigen::Vector3d& p, double r, std::vector<int>* out) const {
+  const int i0 = std::max(0, static_cast<int>((p.x() - r - x0_) / cell_));
+  const int i1 = std::min(nx_ - 1, static_cast<int>((p.x() + r - x0_) / cell_));
+  const int j0 = std::max(0, static_cast<int>((p.y() - r - y0_) / cell_));
+  const int j1 = std::min(ny_ - 1, static_cast<int>((p.y() + r - y0_) / cell_));
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      const auto& cell = grid_[static_cast<size_t>(j) * nx_ + i];
+      out->insert(out->end(), cell.begin(), cell.end());
+    }
+}
+
 void ForwardCameraSim::Frame(TimeNs t_ns, const Eigen::Isometry3d& T_w_b, std::vector<dataset::FeatureObs>* obs) {
   const Eigen::Isometry3d T_w_c = T_w_b * cam_.T_b_c;
   const Eigen::Isometry3d T_c_w = T_w_c.inverse();

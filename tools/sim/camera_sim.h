@@ -41,6 +41,11 @@ class ForwardCameraSim {
   // One frame at body pose T_w_b; appends observations to *obs.
   void Frame(TimeNs t_ns, const Eigen::Isometry3d& T_w_b, std::vector<dataset::FeatureObs>* obs);
   const std::vector<dataset::TrackLandmark>& track_landmarks() const { return track_lm_; }
+  // Outward surface normal of landmarks()[k] (facade or road).
+  const std::vector<Eigen::Vector3d>& normals() const { return normals_; }
+  // Appends the indices (into landmarks()) of the landmarks in the grid cells within r of p
+  // (horizontally; a superset of those within r), in a fixed order. Uses no random numbers.
+  void LandmarksNear(const Eigen::Vector3d& p, double r, std::vector<int>* out) const;
 
  private:
   void AddLandmark(const Eigen::Vector3d& p, const Eigen::Vector3d& n);

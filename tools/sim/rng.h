@@ -61,6 +61,7 @@ class Rng {
 };
 
 // Independent streams per sensor so that changing one sensor's rate leaves the others unchanged.
-enum class RngStream : uint64_t { kWorld = 1, kRoute, kImu, kCamera, kGnss, kOrbits, kSky, kClock, kMotion };
+enum class RngStream : uint64_t { kWorld = 1, kRoute, kImu, kCamera, kGnss, kOrbits, kSky, kClock, kMotion,
+                             kForwardImage };  // append only: existing values fix existing outputs
 
 }  // namespace skygvins::sim

@@ -1,15 +1,19 @@
 #include "tools/sim/simulator.h"
 
 #include <algorithm>
+#include <ctime>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <set>
 
+#include <opencv2/core.hpp>
+
 #include "estimator/gnss/ephemeris.h"
 #include "tools/dataset/dataset.h"
 #include "tools/sim/camera_sim.h"
+#include "tools/sim/forward_render.h"
 #include "tools/sim/imu_sim.h"
 #include "tools/sim/scenario.h"
 #include "tools/sim/sensor_hooks.h"
@@ -24,6 +28,12 @@ Eigen::Isometry3d MakePose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
   T.linear() = R;
   T.translation() = t;
   return T;
+}
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 bool Fail(std::string* error, const std::string& msg) {
@@ -53,6 +63,7 @@ dataset::DatasetInfo MakeDatasetInfo(const SimOptions& opt) {
   d.forward.enabled = opt.camera_rate_hz > 0;
   d.forward.rate_hz = opt.camera_rate_hz;
   d.forward.pixel_noise_px = opt.noiseless ? 0.0 : 0.5;
+  d.forward.images = d.forward.enabled && opt.forward_images;
   d.forward.intrinsics = {"pinhole", 752, 480, 420.0, 420.0, 375.5, 239.5, 0.0, {0, 0, 0, 0}, 0.0};
   Eigen::Matrix3d R_b_fc;
   R_b_fc << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // columns: camera x = -y_b, y = -z_b, z = +x_b
@@ -110,6 +121,26 @@ bool RunSimulation(const SimOptions& options, std::string* error) {
   copt.noiseless = opt.noiseless;
   std::unique_ptr<ForwardCameraSim> cam;
   if (info.forward.enabled) cam = std::make_unique<ForwardCameraSim>(world, traj, info.forward, opt.seed, copt);
+
+  std::unique_ptr<ForwardRenderer> fwd;
+  std::ofstream img_list;
+  if (info.forward.images) {
+    std::string why;
+    fwd = ForwardRenderer::Create(world, traj, *cam, info.forward.intrinsics, ForwardLook{}, &why);
+    if (!fwd) return Fail(error, "cameras.forward.intrinsics: " + why);
+    // A fresh image folder: stale images of an earlier run would mix with this one.
+    const fs::path dir = fs::path(opt.out_dir) / dataset::kForwardImagesDir;
+    if (fs::exists(dir, ec))
+      for (const auto& e : fs::directory_iterator(dir, ec))
+        if (e.path().extension() == ".png") fs::remove(e.path(), ec);
+    fs::create_directories(dir, ec);
+    if (ec) return Fail(error, dir.string() + ": cannot create: " + ec.message());
+    img_list.open(P(dataset::kForwardImagesCsv), std::ios::binary);
+    dataset::WriteImageListHeader(img_list);
+  }
+  double render_s = 0, png_s = 0;
+  int64_t rendered = 0;
+  cv::Mat fwd_img;
 
   SensorContext ctx{opt, info, world, traj, nav.get()};
   std::unique_ptr<SensorHook> gnss, sky;
@@ -170,6 +201,17 @@ bool RunSimulation(const SimOptions& options, std::string* error) {
       obs.clear();
       cam->Frame(t, T_w_b, &obs);
       for (const auto& o : obs) dataset::WriteTracksCsvRow(tr_f, o);
+      if (fwd) {
+        const double c0 = ThreadCpuSeconds();
+        fwd->Render(T_w_b * info.forward.T_b_c, opt.seed * 1000003ULL + static_cast<uint64_t>(t), &fwd_img);
+        const double c1 = ThreadCpuSeconds();
+        const std::string png = (fs::path(opt.out_dir) / dataset::kForwardImagesDir / dataset::StampedPngName(t)).string();
+        if (!dataset::WritePng(png, fwd_img, error)) return false;
+        render_s += c1 - c0;
+        png_s += ThreadCpuSeconds() - c1;
+        ++rendered;
+        dataset::WriteImageListRow(img_list, t);
+      }
       ++s_cam.k;
     }
     if (t == t_sky) {
@@ -201,6 +243,15 @@ bool RunSimulation(const SimOptions& options, std::string* error) {
   for (auto* f : {&imu_f, &gt_f, &tr_f, &bias_f}) {
     f->flush();
     if (!*f) return Fail(error, opt.out_dir + ": write failed (disk full?)");
+  }
+  if (fwd) {
+    img_list.flush();
+    if (!img_list) return Fail(error, P(dataset::kForwardImagesCsv) + ": write failed (disk full?)");
+    if (opt.progress && rendered > 0) {
+      std::snprintf(buf, sizeof(buf), "forward images: %lld frames, render %.2f ms/frame, PNG %.2f ms/frame (CPU)",
+                    static_cast<long long>(rendered), 1e3 * render_s / rendered, 1e3 * png_s / rendered);
+      opt.progress(1.0, buf);
+    }
   }
   if (!dataset::WriteDatasetInfo(P(dataset::kInfoFile), info, error)) return false;
   if (opt.progress) opt.progress(1.0, "done");

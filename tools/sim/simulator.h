@@ -23,6 +23,9 @@ struct SimOptions {
   bool write_sky = true;
   bool write_gnss = true;
   bool noiseless = false;     // no sensor noise or biases (consistency tests)
+  // Also render forward-camera images (cam0/data/<t_ns>.png + cam0/data.csv; tools/sim/forward_render.h).
+  // Off by default (about 150 kB per frame); every other output is the same with or without them.
+  bool forward_images = false;
   // GPS time of the first sample: default 2024-06-03 02:00:00 GPST (week 2317, tow 93600).
   TimeNs t_start_ns = (2317LL * 604800 + 93600) * 1'000'000'000LL;
   double anchor_lat_deg = 31.03, anchor_lon_deg = 121.44, anchor_height_m = 10.0;

@@ -14,14 +14,16 @@ void Usage(FILE* out) {
   std::fprintf(out,
                "usage: skygvins sim --scenario NAME --seed N [--duration S] [--nav FILE] --out DIR\n"
                "                    [--sky-rate HZ] [--gnss-rate HZ] [--camera-rate HZ] [--no-sky] [--no-gnss]\n"
-               "                    [--noiseless] [--quiet]\n"
+               "                    [--noiseless] [--forward-images] [--quiet]\n"
                "  scenarios: street01 (dense urban, trees), street02 (deep canyon, heavy NLOS),\n"
                "             street03 (wide open road), bridge01 (elevated bridge, back and forth)\n"
                "  --duration S   seconds to simulate (default 120)\n"
                "  --nav FILE     real broadcast orbits (RINEX 3 nav), shifted by whole weeks to the\n"
                "                 simulated time; default: nominal GPS/GLONASS/Galileo/BeiDou constellations\n"
                "  --sky-rate     sky camera rate, 1..10 Hz (default 1); --gnss-rate 1..10 Hz (default 10);\n"
-               "  --camera-rate  forward camera rate 10..20 Hz (default 10)\n");
+               "  --camera-rate  forward camera rate 10..20 Hz (default 10)\n"
+               "  --forward-images  also render forward-camera images: cam0/data/<t_ns>.png + cam0/data.csv\n"
+               "                 (752x480 grey, ~150 kB each; off by default)\n");
 }
 
 bool ParseNum(const char* s, double* v) {
@@ -90,6 +92,8 @@ int Run(int argc, char** argv) {
       opt.write_gnss = false;
     } else if (a == "--noiseless") {
       opt.noiseless = true;
+    } else if (a == "--forward-images") {
+      opt.forward_images = true;
     } else if (a == "--quiet") {
       quiet = true;
     } else {

@@ -1,0 +1,17 @@
+# VIO from rendered forward-camera images (issue 5): vio_images_run, and run_vio_images_bench.sh which
+# compares it with the track-fed vio_run on the same datasets.
+if(TARGET skygvins::vio_bench)
+  find_package(OpenCV REQUIRED COMPONENTS core)
+  add_executable(vio_images_run vio_images_run.cc)
+  target_link_libraries(vio_images_run PRIVATE skygvins::vio_bench skygvins::camera ${OpenCV_LIBS})
+  target_include_directories(vio_images_run PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  skygvins_target_options(vio_images_run)
+endif()
+# Smoke run of the bench script on 12 s of street01 seed 1 (the measurement: 300 s, seeds 1 and 90210).
+if(TARGET vio_images_run AND TARGET vio_run AND TARGET skygvins AND SKYGVINS_BUILD_TESTS)
+  add_test(NAME bench_vio_images.smoke
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_vio_images_bench.sh ${CMAKE_BINARY_DIR} 12 1 street01)
+  set_tests_properties(bench_vio_images.smoke PROPERTIES LABELS "bench" TIMEOUT 300
+                       ENVIRONMENT "BENCH_VIO_IMAGES_OUT=${CMAKE_CURRENT_BINARY_DIR}/smoke"
+                       PASS_REGULAR_EXPRESSION "street01 +1 +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+")
+endif()
