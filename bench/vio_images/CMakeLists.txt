@@ -15,3 +15,17 @@ if(TARGET vio_images_run AND TARGET vio_run AND TARGET skygvins AND SKYGVINS_BUI
                        ENVIRONMENT "BENCH_VIO_IMAGES_OUT=${CMAKE_CURRENT_BINARY_DIR}/smoke"
                        PASS_REGULAR_EXPRESSION "street01 +1 +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+")
 endif()
+# Render cost per frame against its peers (PNG encoding, the track simulator's frame, the front end).
+if(benchmark_FOUND AND TARGET skygvins::sim AND TARGET skygvins::vio)
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+  add_executable(forward_render_bench forward_render_bench.cc)
+  target_include_directories(forward_render_bench PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  target_link_libraries(forward_render_bench PRIVATE skygvins::sim skygvins::vio skygvins::camera benchmark::benchmark
+                        ${OpenCV_LIBS})
+  skygvins_target_options(forward_render_bench)
+  if(SKYGVINS_BUILD_TESTS)
+    # Smoke run only (never asserts times).
+    add_test(NAME bench_smoke.forward_render_bench COMMAND forward_render_bench --benchmark_min_time=0.01)
+    set_tests_properties(bench_smoke.forward_render_bench PROPERTIES TIMEOUT 120 LABELS bench)
+  endif()
+endif()

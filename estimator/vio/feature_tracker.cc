@@ -14,6 +14,7 @@ constexpr float kFlowBackMaxPx = 0.5f;
 
 struct FeatureTracker::State {
   cv::Mat prev;
+  std::vector<cv::Mat> prev_pyr;  // KLT pyramid of prev (built once per frame, used forward and backward)
   std::vector<cv::Point2f> pts;
   std::vector<uint64_t> ids;
   std::vector<int> age;
@@ -35,13 +36,14 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
                               static_cast<size_t>(image.stride)).clone();
   last_tracked_ = 0;
   last_rejected_ = 0;
+  const cv::Size win(options_.klt_window, options_.klt_window);
+  std::vector<cv::Mat> cur_pyr;
+  cv::buildOpticalFlowPyramid(cur, cur_pyr, win, options_.klt_pyramid_levels);
   if (!s.prev.empty() && !s.pts.empty()) {
     std::vector<cv::Point2f> next;
     std::vector<uchar> status;
     std::vector<float> err;
-    const cv::Size win(options_.klt_window, options_.klt_window);
-    cv::calcOpticalFlowPyrLK(s.prev, cur, s.pts, next, status, err, win,
-                             options_.klt_pyramid_levels);
+    cv::calcOpticalFlowPyrLK(s.prev_pyr, cur_pyr, s.pts, next, status, err, win, options_.klt_pyramid_levels);
     // Forward-backward check (VINS-Fusion FLOW_BACK): track the results back into the previous
     // frame and keep a point only if it returns to within kFlowBackMaxPx of where it started. It
     // catches drift along edges and on thin or foreshortened texture, which the F-RANSAC cannot see
@@ -50,7 +52,7 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
       std::vector<cv::Point2f> back = s.pts;
       std::vector<uchar> status_back;
       std::vector<float> err_back;
-      cv::calcOpticalFlowPyrLK(cur, s.prev, next, back, status_back, err_back, win, options_.klt_pyramid_levels,
+      cv::calcOpticalFlowPyrLK(cur_pyr, s.prev_pyr, next, back, status_back, err_back, win, options_.klt_pyramid_levels,
                                cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01),
                                cv::OPTFLOW_USE_INITIAL_FLOW);
       for (size_t i = 0; i < next.size(); ++i) {
@@ -139,6 +141,7 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
   s.ids = std::move(ids);
   s.age = std::move(age);
   s.prev = cur;
+  s.prev_pyr = std::move(cur_pyr);
   std::vector<FeatureObservation> out;
   out.reserve(s.pts.size());
   for (size_t i = 0; i < s.pts.size(); ++i) out.push_back({s.ids[i], s.pts[i].x, s.pts[i].y});
