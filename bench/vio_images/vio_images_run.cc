@@ -2,11 +2,14 @@
 // path: VioEstimator::AddImage -> FeatureTracker corners + KLT + F-RANSAC) instead of the simulator's
 // feature tracks, as fast as it can, and scores it like bench/vio/vio_run does for tracks.
 //   vio_images_run --dataset DIR --out est.tum [--timing timing.csv] [--max-seconds S] [--set key=value]...
+//                  [--front-end key=value]...   (FrontEndOptions: max_features, min_distance_px,
+//                  ransac_threshold_px, klt_window, klt_pyramid_levels, corner_quality)
 // The dataset must have been simulated with `skygvins sim --forward-images`. Options come from
 // dataset.yaml and --set exactly as in vio_run (bench/vio/vio_dataset_run.h), so the two runs differ
 // only in where the features come from.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -46,6 +49,29 @@ bool TruthPosition(const std::vector<dataset::StampedPose>& gt, TimeNs t, Eigen:
   return true;
 }
 
+// One "key=value" override of the image front end's options; false with *error naming the key.
+bool ApplyFrontEnd(const std::string& kv, vio::FrontEndOptions* fe, std::string* error) {
+  const size_t eq = kv.find('=');
+  char* end = nullptr;
+  const double v = eq == std::string::npos ? 0.0 : std::strtod(kv.c_str() + eq + 1, &end);
+  if (eq == std::string::npos || end == kv.c_str() + eq + 1 || *end != '\0' || !std::isfinite(v)) {
+    *error = "--front-end '" + kv + "': expected key=number";
+    return false;
+  }
+  const std::string key = kv.substr(0, eq);
+  if (key == "max_features") fe->max_features = static_cast<int>(v);
+  else if (key == "min_distance_px") fe->min_distance_px = v;
+  else if (key == "ransac_threshold_px") fe->ransac_threshold_px = v;
+  else if (key == "klt_window") fe->klt_window = static_cast<int>(v);
+  else if (key == "klt_pyramid_levels") fe->klt_pyramid_levels = static_cast<int>(v);
+  else if (key == "corner_quality") fe->corner_quality = v;
+  else {
+    *error = "--front-end: unknown key '" + key + "'";
+    return false;
+  }
+  return true;
+}
+
 [[noreturn]] void Die(const std::string& msg, int code = 1) {
   std::cerr << "vio_images_run: " << msg << "\n";
   std::exit(code);
@@ -56,7 +82,7 @@ bool TruthPosition(const std::vector<dataset::StampedPose>& gt, TimeNs t, Eigen:
 int main(int argc, char** argv) {
   std::string dir, out, timing_path;
   double max_seconds = 0;
-  std::vector<std::string> overrides;
+  std::vector<std::string> overrides, front_end;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -68,9 +94,10 @@ int main(int argc, char** argv) {
     else if (a == "--timing") timing_path = next();
     else if (a == "--max-seconds") max_seconds = std::atof(next().c_str());
     else if (a == "--set") overrides.push_back(next());
+    else if (a == "--front-end") front_end.push_back(next());
     else
       Die("unknown argument '" + a + "'\nusage: vio_images_run --dataset DIR --out est.tum [--timing timing.csv] "
-          "[--max-seconds S] [--set key=value]...", 2);
+          "[--max-seconds S] [--set key=value]... [--front-end key=value]...", 2);
   }
   if (dir.empty()) Die("--dataset DIR is required", 2);
   dataset::Dataset data;
@@ -83,6 +110,9 @@ int main(int argc, char** argv) {
   if (!vio_bench::OptionsFromDataset(data.info, &opt, &err)) Die(err);
   for (const std::string& kv : overrides)
     if (!vio_bench::ApplyOverride(kv, &opt, &err)) Die(err, 2);
+  for (const std::string& kv : front_end)
+    if (!ApplyFrontEnd(kv, &opt.front_end, &err)) Die(err, 2);
+  if (std::string why; !opt.IsValid(&why)) Die("options: " + why, 2);
   camera::CameraParams cp;
   if (!dataset::ToCameraParams(data.info.forward.intrinsics, &cp, &err)) Die("dataset.yaml: forward camera: " + err);
   std::shared_ptr<const camera::CameraModel> model(camera::MakeCameraModel(cp, &err));

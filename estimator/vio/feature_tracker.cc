@@ -55,9 +55,11 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
       cv::calcOpticalFlowPyrLK(cur_pyr, s.prev_pyr, next, back, status_back, err_back, win, options_.klt_pyramid_levels,
                                cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01),
                                cv::OPTFLOW_USE_INITIAL_FLOW);
+      // Where the backward track itself fails (its window leaves the image at a coarse pyramid level,
+      // for points that started near the border) it says nothing, and the forward result stands.
       for (size_t i = 0; i < next.size(); ++i) {
         const cv::Point2f d = back[i] - s.pts[i];
-        if (!status_back[i] || d.x * d.x + d.y * d.y > kFlowBackMaxPx * kFlowBackMaxPx) status[i] = 0;
+        if (status_back[i] && d.x * d.x + d.y * d.y > kFlowBackMaxPx * kFlowBackMaxPx) status[i] = 0;
       }
     }
     std::vector<cv::Point2f> prev_kept, next_kept;
