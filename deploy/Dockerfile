@@ -36,8 +36,9 @@ ARG JOBS=2
 # `make test` compiled: ccache keys on the compiler (by default its mtime and size; dpkg installs
 # Debian's gcc-12 with the package's file times, so the same package version matches), on the
 # command line with paths under base_dir made relative, and (hash_dir) on the build directory.
-# SRC_DIR/BUILD_DIR = the host checkout and its build directory, HOST_CCACHE_BASE_DIR/HASH_DIR/
-# COMPILER_CHECK = the host's ccache settings (`ccache -k base_dir` ...). Defaults: any path works.
+# SRC_DIR = where the sources go (default /src; with base_dir = SRC_DIR, "auto", paths are relative
+# to the build directory, so entries do not depend on the host checkout's path), BUILD_DIR = the
+# host's build directory name, HOST_CCACHE_HASH_DIR/COMPILER_CHECK = the host's ccache settings.
 ARG SRC_DIR=/src
 ARG BUILD_DIR=build
 ARG HOST_CCACHE_BASE_DIR=auto

@@ -79,8 +79,10 @@ if [ "${SKYGVINS_DEPLOY_SKIP_BUILD:-0}" = 1 ] && podman image exists "$image"; t
 else
 build_opts=(--format docker --network host --build-arg BASE_IMAGE="$base_image" --build-arg JOBS=2)
 # Compiler cache: by default the host's own ccache, mounted read-write into the build stage. The
-# build stage mirrors the host's layout (source at this checkout's absolute path, build directory
-# BUILD_DIR under it), ccache settings (base_dir, hash_dir, compiler_check) and locale, and installs
+# build stage keeps the sources at /src with ccache base_dir=/src, so its command lines carry only
+# paths relative to the build directory: its entries do not depend on where this checkout lives
+# (CI clones elsewhere), and they equal the host's when the host's base_dir covers its checkout.
+# It mirrors the build directory's name, the host's hash_dir/compiler_check and locale, and installs
 # the same Debian gcc-12, so it hits what the host's `make test` compiled, provided the headers are
 # the same too: every -dev package (libc6-dev, linux-libc-dev, libssl-dev, ...) at the host's
 # version. A host that lags behind Debian's security updates misses (the drift is printed after
@@ -94,14 +96,18 @@ case "$build_dir" in
   /*) build_dir="$(realpath -m --relative-to="$repo" "$build_dir")" ;;
 esac
 case "$build_dir" in ..*|"") build_dir=build ;; esac   # outside the checkout: any name works
-build_opts+=(--build-arg SRC_DIR="$repo" --build-arg BUILD_DIR="$build_dir"
-  --build-arg HOST_CCACHE_BASE_DIR="$(ccache -k base_dir 2>/dev/null || true)"
+build_opts+=(--build-arg SRC_DIR=/src --build-arg BUILD_DIR="$build_dir" --build-arg HOST_CCACHE_BASE_DIR=auto
   --build-arg HOST_CCACHE_HASH_DIR="$(ccache -k hash_dir 2>/dev/null || echo true)"
   --build-arg HOST_CCACHE_COMPILER_CHECK="$(ccache -k compiler_check 2>/dev/null || echo mtime)")
 locale_env=""   # ccache hashes these (see deploy/Dockerfile)
 for v in LANG LC_ALL LC_CTYPE LC_MESSAGES; do [ -z "${!v+x}" ] || locale_env+="$v=${!v} "; done
 build_opts+=(--build-arg HOST_LOCALE="$locale_env")
-echo "image build: ccache $ccache_dir, source $repo, build dir $build_dir, locale: ${locale_env:-none}"
+host_base="$(ccache -k base_dir 2>/dev/null || true)"
+case "$repo/" in
+  "${host_base:-/nonexistent}"/*) ;;
+  *) echo "note: the host's ccache base_dir (${host_base:-unset}) does not cover $repo: the host's entries cannot hit, only the image's own" ;;
+esac
+echo "image build: ccache $ccache_dir, source $repo (at /src in the build stage), build dir $build_dir, locale: ${locale_env:-none}"
 t_build=$(date +%s)
 podman image rm "$image" >/dev/null 2>&1 || true   # untag an older build (its layers stay cached)
 # (podman build has been seen to exit 0 when it was stopped by a signal: the image must exist too.)
