@@ -122,6 +122,10 @@ bool FillPolygon(Frame& f, const V3* vin, int n_in, int32_t id, Shade&& shade) {
     ++ne;
   }
   if (ne < 3) return false;
+  // Camera z is linear on the plane, so the nearest vertex bounds the polygon's depth: pixels already
+  // nearer than that are skipped before any per-pixel work (exact culling, same image).
+  float zmin = v[0].z();
+  for (int i = 1; i < n; ++i) zmin = std::min(zmin, v[i].z());
   const float inv_fx = 1.0f / f.fx, inv_fy = 1.0f / f.fy;
   bool any = false;
   for (int y = v0; y <= v1; ++y) {
@@ -130,6 +134,7 @@ bool FillPolygon(Frame& f, const V3* vin, int n_in, int32_t id, Shade&& shade) {
     float* drow = &f.depth[static_cast<size_t>(y) * f.w];
     int32_t* irow = &f.id[static_cast<size_t>(y) * f.w];
     for (int x = u0; x <= u1; ++x) {
+      if (drow[x] <= zmin) continue;
       float dmin = 1e30f;
       for (int e = 0; e < ne; ++e) dmin = std::min(dmin, ea[e] * x + eb[e] * y + ec[e]);
       if (dmin <= -0.5f) continue;
@@ -369,10 +374,12 @@ void ForwardRenderer::Render(const Eigen::Isometry3d& T_w_c, uint64_t frame_seed
     if (dxy.norm() - tr.radius > R) continue;
     float umin = 1e30f, umax = -1e30f, vmin = 1e30f, vmax = -1e30f;
     bool behind = false, all_behind = true;
+    float zmin = kInf;  // lower bound of the crown's camera z (z is linear: the bounding box corners bound it)
     for (int i = 0; i < 8; ++i) {
       const Eigen::Vector3d p(tr.c.x() + ((i & 1) ? tr.radius : -tr.radius), tr.c.y() + ((i & 2) ? tr.radius : -tr.radius),
                               (i & 4) ? tr.z_hi : tr.z_lo);
       const V3 pc = f.ToCam(p);
+      zmin = std::min(zmin, pc.z());
       if (pc.z() < kNear) {
         behind = true;
         continue;
@@ -389,10 +396,13 @@ void ForwardRenderer::Render(const Eigen::Isometry3d& T_w_c, uint64_t frame_seed
     ++st.polygons;
     const float ox = f.c_w.x() - static_cast<float>(tr.c.x()), oy = f.c_w.y() - static_cast<float>(tr.c.y());
     const float r2 = static_cast<float>(tr.radius * tr.radius), zlo = static_cast<float>(tr.z_lo), zhi = static_cast<float>(tr.z_hi);
+    const V3 step = f.R_w_c.col(0) * inv_fx;
     for (int y = v0; y <= v1; ++y) {
+      const V3 row = f.R_w_c * V3(-f.cx * inv_fx, (y - f.cy) * inv_fy, 1.0f);
       for (int x = u0; x <= u1; ++x) {
-        const V3 d = f.R_w_c * V3((x - f.cx) * inv_fx, (y - f.cy) * inv_fy, 1.0f);  // camera z = t
         const size_t i = static_cast<size_t>(y) * f.w + x;
+        if (f.depth[i] <= zmin) continue;  // already hidden by something nearer than the whole crown
+        const V3 d = row + step * static_cast<float>(x);  // world ray with camera z = 1, so t = camera z
         float best = kInf;
         V3 nrm = V3::UnitZ();
         const float a = d.x() * d.x() + d.y() * d.y();
