@@ -174,7 +174,11 @@ TEST(ForwardRender, DeterministicAndLeavesOtherOutputsUnchanged) {
 // The image front end on a rendered sequence: every tracked point whose first pixel lies on a
 // landmark patch is a known 3-D point (ray through the pixel intersected with the patch plane); its
 // later tracked positions must agree with that point's ground-truth projections.
-TEST(ForwardRender, FrontEndTracksMatchGroundTruthProjections) {
+struct FrontEndStats {
+  double median = 0, p95 = 0, outliers = 0, median_far = 0;
+};
+
+void RunFrontEnd(const vio::FrontEndOptions& fe, FrontEndStats* out) {
   Scene s("street01", 1, 60);
   const auto& K = s.info.forward.intrinsics;
   camera::CameraParams cp;
@@ -182,7 +186,7 @@ TEST(ForwardRender, FrontEndTracksMatchGroundTruthProjections) {
   ASSERT_TRUE(dataset::ToCameraParams(K, &cp, &err)) << err;
   std::shared_ptr<const camera::CameraModel> model(camera::MakeCameraModel(cp, &err));
   ASSERT_TRUE(model) << err;
-  vio::FeatureTracker tracker(vio::FrontEndOptions{}, vio::MakeCameraProjection(model));
+  vio::FeatureTracker tracker(fe, vio::MakeCameraProjection(model));
   struct Start {
     Eigen::Vector3d p_w;
     bool on_patch;
@@ -239,22 +243,42 @@ TEST(ForwardRender, FrontEndTracksMatchGroundTruthProjections) {
   const double outliers = static_cast<double>(std::count_if(err_px.begin(), err_px.end(), [](double e) { return e > 3; })) / err_px.size();
   int on_patch = 0;
   for (const auto& [id, st] : start) on_patch += st.on_patch;
-  std::printf("front end on rendered street01: %.1f features/frame, %zu starts (%d on patches), %d tracks >= 10 frames,\n"
+  std::printf("front end (KLT window %d) on rendered street01: %.1f features/frame, %zu starts (%d on patches), %d tracks >= 10 frames,\n"
               "  error vs truth over %zu observations: median %.3f px, p95 %.3f px, > 3 px %.2f %%;"
               " points first seen >= 10 m away: median %.3f px\n",
-              static_cast<double>(total_features) / frames, start.size(), on_patch, long_tracks, err_px.size(), med, p95,
+              fe.klt_window, static_cast<double>(total_features) / frames, start.size(), on_patch, long_tracks, err_px.size(), med, p95,
               100 * outliers, med_far);
   EXPECT_GT(static_cast<double>(total_features) / frames, 80);
   EXPECT_GT(on_patch, 0.6 * start.size());  // corners come from the landmark patches, not the background
   EXPECT_GT(long_tracks, 50);
+  *out = {med, p95, outliers, med_far};
+}
+
+TEST(ForwardRender, FrontEndTracksMatchGroundTruthProjections) {
+  FrontEndStats st;
+  RunFrontEnd(vio::FrontEndOptions{}, &st);
   // Measured with the default front end (VINS-Mono 21 px window, forward-backward check): median 0.65 px,
-  // p95 5.0 px, 12.5 % above 3 px; points first seen >= 10 m away 0.50 px (frame-to-frame KLT, about
+  // p95 5.0 px, 10.9 % above 3 px; points first seen >= 10 m away 0.49 px (frame-to-frame KLT, about
   // 0.1 px per step, accumulates along the track). Most of the error is KLT drift on near road patches,
   // whose perspective changes 5-10 % per frame: the translation-only window follows the deformed texture
-  // off the point (smaller windows drift less: 11 px gives median 0.43 px, 5.7 % above 3 px).
-  EXPECT_LT(med, 0.8);
-  EXPECT_LT(med_far, 0.6);
-  EXPECT_LT(outliers, 0.15);
+  // off the point (smaller windows drift less: 15 px gives median 0.53 px, 7.4 % above 3 px).
+  EXPECT_LT(st.median, 0.8);
+  EXPECT_LT(st.median_far, 0.6);
+  EXPECT_LT(st.outliers, 0.15);
+}
+
+// The window the image benches use (bench/vio_images): a 15 px window drifts less on the deforming road
+// patches than the 21 px default, here and in the VIO runs (street03: ATE 2.2 % -> 0.8 %).
+TEST(ForwardRender, SmallerKltWindowDriftsLessOnRenderedRoad) {
+  vio::FrontEndOptions fe;
+  FrontEndStats def, small;
+  RunFrontEnd(fe, &def);
+  fe.klt_window = 15;
+  RunFrontEnd(fe, &small);
+  EXPECT_LT(small.median, def.median);
+  EXPECT_LT(small.outliers, def.outliers);
+  EXPECT_LT(small.median, 0.6);
+  EXPECT_LT(small.outliers, 0.09);
 }
 
 }  // namespace
