@@ -282,29 +282,22 @@ bool RinexObsReader::Impl::ParseEpoch(ObsEpoch* epoch) {
     e.rcv_clock_offset_s = 0.0;
     int flag = 0, nsat = 0;
     Calendar c;
+    if (v3 && line[0] != '>')
+      src.Fail("epoch", "expected an epoch line starting with '>', got '" + line.substr(0, 20) + "'");
+    // Epoch flag and satellite count: columns 32 and 33-35 in RINEX 3, 29 and 30-32 in RINEX 2.
+    flag = IntRequired(src, line, v3 ? 31 : 28, 1, "epoch.flag");
+    nsat = IntRequired(src, line, v3 ? 32 : 29, 3, "epoch.num_satellites");
+    if (nsat < 0 || nsat > 999) src.Fail("epoch.num_satellites", "out of range");
+    if (flag >= 2 && flag <= 5) {  // special records follow: skip them
+      for (int i = 0; i < nsat; ++i)
+        if (!src.Get(&line)) src.Fail("epoch", "truncated special-event records");
+      continue;
+    }
+    if (flag > 6) src.Fail("epoch.flag", "invalid epoch flag " + std::to_string(flag));
     if (v3) {
-      if (line[0] != '>') src.Fail("epoch", "expected an epoch line starting with '>', got '" + line.substr(0, 20) + "'");
-      flag = IntRequired(src, line, 31, 1, "epoch.flag");
-      nsat = IntRequired(src, line, 32, 3, "epoch.num_satellites");
-      if (nsat < 0 || nsat > 999) src.Fail("epoch.num_satellites", "out of range");
-      if (flag >= 2 && flag <= 5) {  // special records follow: skip them
-        for (int i = 0; i < nsat; ++i)
-          if (!src.Get(&line)) src.Fail("epoch", "truncated special-event records");
-        continue;
-      }
-      if (flag > 6) src.Fail("epoch.flag", "invalid epoch flag " + std::to_string(flag));
       c = ReadCalendar(src, line, 2, 7, 10, 13, 16, 18, 11, 4);
       e.rcv_clock_offset_s = Num(src, line, 41, 15, "epoch.receiver_clock_offset", 0.0);
     } else {
-      flag = IntRequired(src, line, 28, 1, "epoch.flag");
-      nsat = IntRequired(src, line, 29, 3, "epoch.num_satellites");
-      if (nsat < 0 || nsat > 999) src.Fail("epoch.num_satellites", "out of range");
-      if (flag >= 2 && flag <= 5) {
-        for (int i = 0; i < nsat; ++i)
-          if (!src.Get(&line)) src.Fail("epoch", "truncated special-event records");
-        continue;
-      }
-      if (flag > 6) src.Fail("epoch.flag", "invalid epoch flag " + std::to_string(flag));
       c = ReadCalendar(src, line, 1, 4, 7, 10, 13, 15, 11, 2);
       e.rcv_clock_offset_s = Num(src, line, 68, 12, "epoch.receiver_clock_offset", 0.0);
     }

@@ -262,27 +262,20 @@ bool ParseSkyClassifier(std::istream& in, SkyClassifierModel* out, std::string* 
       int version = 0;
       if (key != "skyclf" || !(ls >> version) || version != 1) return fail("expected 'skyclf 1' header");
       header = true;
-    } else if (key == "features") {
+    } else if (key == "features" || key == "fine_features") {
+      // The model's feature list must be this build's, name by name.
+      const bool fine = key == "fine_features";
+      const char* const* expected = fine ? kFineFeatureNames : kFeatureNames;
+      const size_t count = static_cast<size_t>(fine ? kSkyFineFeatureCount : kSkyFeatureCount);
+      const std::string what = fine ? "fine feature" : "feature";
       std::vector<std::string> names;
       std::string n;
       while (ls >> n) names.push_back(n);
-      if (names.size() != static_cast<size_t>(kSkyFeatureCount))
-        return fail("model has " + std::to_string(names.size()) + " features, this build " +
-                    std::to_string(kSkyFeatureCount));
+      if (names.size() != count)
+        return fail("model has " + std::to_string(names.size()) + " " + what + "s, this build " + std::to_string(count));
       for (size_t i = 0; i < names.size(); ++i)
-        if (names[i] != kFeatureNames[i])
-          return fail("feature " + std::to_string(i) + " is '" + names[i] + "', expected '" + kFeatureNames[i] + "'");
-    } else if (key == "fine_features") {
-      std::vector<std::string> names;
-      std::string n;
-      while (ls >> n) names.push_back(n);
-      if (names.size() != static_cast<size_t>(kSkyFineFeatureCount))
-        return fail("model has " + std::to_string(names.size()) + " fine features, this build " +
-                    std::to_string(kSkyFineFeatureCount));
-      for (size_t i = 0; i < names.size(); ++i)
-        if (names[i] != kFineFeatureNames[i])
-          return fail("fine feature " + std::to_string(i) + " is '" + names[i] + "', expected '" +
-                      kFineFeatureNames[i] + "'");
+        if (names[i] != expected[i])
+          return fail(what + " " + std::to_string(i) + " is '" + names[i] + "', expected '" + expected[i] + "'");
     } else if (key == "fine_band") {
       if (!(ls >> m.fine_band)) return fail("fine_band: expected a number");
     } else if (key == "threshold") {
