@@ -70,11 +70,12 @@ int main(int argc, char** argv) {
   }
   if (!timing_path.empty()) {
     std::ofstream t(timing_path);
-    t << "t_ns,build_ms,solve_ms,marginalize_ms,total_ms,solve_cpu_ms,total_cpu_ms,iterations,usable,features\n";
+    t << "t_ns,build_ms,solve_ms,marginalize_ms,total_ms,solve_cpu_ms,total_cpu_ms,iterations,usable,features,"
+         "visual_inlier_ratio\n";
     for (const auto& s : rep.timings)
       t << s.t_ns << ',' << s.build_ms << ',' << s.solve_ms << ',' << s.marginalize_ms << ',' << s.total_ms << ','
         << s.solve_cpu_ms << ',' << s.total_cpu_ms << ',' << s.iterations << ',' << s.usable << ','
-        << s.num_features << '\n';
+        << s.num_features << ',' << s.visual_inlier_ratio << '\n';
   }
   std::vector<double> solve, total, solve_cpu, total_cpu;
   for (const auto& s : rep.timings) {

@@ -167,4 +167,47 @@ bool ProjectionFactor::Evaluate(double const* const* parameters, double* residua
   return true;
 }
 
+namespace {
+
+struct AccBiasPrior {
+  AccBiasPrior(const Eigen::Vector3d& ba0, double sigma) : ba0_(ba0), inv_sigma_(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* sb, T* res) const {
+    for (int k = 0; k < 3; ++k) res[k] = T(inv_sigma_) * (sb[3 + k] - T(ba0_[k]));
+    return true;
+  }
+  Eigen::Vector3d ba0_;
+  double inv_sigma_;
+};
+
+struct PositionYawGauge {
+  PositionYawGauge(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, double w)
+      : p_(p), q_inv_(q.conjugate()), w_(w) {}
+  template <typename T>
+  bool operator()(const T* pose, T* res) const {
+    for (int k = 0; k < 3; ++k) res[k] = T(w_) * (pose[k] - T(p_[k]));
+    const Eigen::Quaternion<T> q = Eigen::Map<const Eigen::Quaternion<T>>(pose + 3).normalized();
+    // World-frame rotation error q q_ref^-1; its z component is the yaw error.
+    Eigen::Quaternion<T> e = q * q_inv_.cast<T>();
+    if (e.w() < T(0)) e.coeffs() = -e.coeffs();
+    res[3] = T(w_) * T(2) * e.z();
+    return true;
+  }
+  Eigen::Vector3d p_;
+  Eigen::Quaterniond q_inv_;
+  double w_;
+};
+
+}  // namespace
+
+ceres::CostFunction* CreateAccBiasPriorFactor(const Eigen::Vector3d& ba0, double sigma) {
+  return new ceres::AutoDiffCostFunction<AccBiasPrior, 3, 9>(new AccBiasPrior(ba0, sigma));
+}
+
+ceres::CostFunction* CreatePositionYawGaugeFactor(const Eigen::Vector3d& p_ref,
+                                                  const Eigen::Quaterniond& q_ref, double sqrt_info) {
+  return new ceres::AutoDiffCostFunction<PositionYawGauge, 4, 7>(
+      new PositionYawGauge(p_ref, q_ref, sqrt_info));
+}
+
 }  // namespace skygvins::vio

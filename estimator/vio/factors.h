@@ -52,3 +52,19 @@ class ProjectionFactor final : public ceres::SizedCostFunction<2, 7, 7, 1> {
 };
 
 }  // namespace skygvins::vio
+
+namespace skygvins::vio {
+
+// Prior on the accelerometer bias of one speed-bias block [v, b_a, b_g] (9): residual 3,
+// (b_a - ba0) / sigma. Used once at initialization: a monocular window driven along a
+// straight line cannot tell a roll/pitch error from an accelerometer bias (the specific
+// force only sees R^T g + b_a), so without it the solver wanders along that direction.
+ceres::CostFunction* CreateAccBiasPriorFactor(const Eigen::Vector3d& ba0, double sigma);
+
+// Gauge of a window without a marginalization prior: pins position (3) and yaw about world z
+// (1) of one pose block at (p_ref, yaw of q_ref) with weight `sqrt_info`, and leaves roll and
+// pitch free (fixing the whole pose would also fix the initial tilt). Residual 4.
+ceres::CostFunction* CreatePositionYawGaugeFactor(const Eigen::Vector3d& p_ref,
+                                                  const Eigen::Quaterniond& q_ref, double sqrt_info);
+
+}  // namespace skygvins::vio

@@ -42,10 +42,12 @@ void PairRows(const Eigen::Matrix3d& Ri, const Eigen::Matrix3d& Rj, const Eigen:
   z->tail<3>() = pre.delta_v() - Rit * T * g0;
 }
 
-// Solves for [v_0..v_n, g-part, s]; g = g0 + Gmap * x_g.
+// Solves for [v_0..v_n, g-part, s]; g = g0 + Gmap * x_g. If `scale_sigma` is given, also the
+// standard deviation of the last unknown (the scale column, /100) from the residual variance.
 bool SolveLinear(const std::vector<Eigen::Matrix3d>& R, const std::vector<Eigen::Vector3d>& p,
                  const Eigen::Vector3d& p_b_c, const std::vector<Preintegration*>& pre,
-                 const Eigen::MatrixXd& Gmap, const Eigen::Vector3d& g0, Eigen::VectorXd* x) {
+                 const Eigen::MatrixXd& Gmap, const Eigen::Vector3d& g0, Eigen::VectorXd* x,
+                 double* scale_sigma = nullptr) {
   const int n = static_cast<int>(R.size());
   const int ng = static_cast<int>(Gmap.cols());
   const int dim = 3 * n + ng + 1;
@@ -66,8 +68,25 @@ bool SolveLinear(const std::vector<Eigen::Matrix3d>& R, const std::vector<Eigen:
   }
   A *= 1000.0;  // VINS-Mono scales the normal equations the same way
   b *= 1000.0;
-  *x = A.ldlt().solve(b);
-  return x->allFinite();
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+  *x = ldlt.solve(b);
+  if (!x->allFinite()) return false;
+  if (scale_sigma) {
+    double sq = 0.0;
+    for (int i = 0; i + 1 < n; ++i) {
+      Eigen::MatrixXd H;
+      Eigen::VectorXd z;
+      PairRows(R[i], R[i + 1], p[i], p[i + 1], p_b_c, *pre[i + 1], Gmap, g0, &H, &z);
+      Eigen::VectorXd xi(7 + ng);
+      xi << x->segment(3 * i, 6), x->tail(ng + 1);
+      sq += (H * xi - z).squaredNorm();
+    }
+    const int dof = 6 * (n - 1) - dim;
+    const Eigen::VectorXd e = Eigen::VectorXd::Unit(dim, dim - 1);
+    const double var_x = ldlt.solve(e)(dim - 1) * 1000.0;  // (H^T H)^-1 of the unscaled rows
+    *scale_sigma = dof > 0 && var_x > 0 ? std::sqrt(sq / dof * var_x) : INFINITY;
+  }
+  return true;
 }
 
 }  // namespace
@@ -128,10 +147,11 @@ AlignmentResult AlignVisualInertial(const std::vector<Eigen::Matrix3d>& R_l_b,
     return res;
   }
   // Refine gravity with its magnitude fixed: g = |G| ĝ + B w, 4 iterations (VINS-Mono).
+  double x_sigma = 0.0;
   for (int it = 0; it < 4; ++it) {
     const Eigen::Vector3d g0 = g.normalized() * gravity;
     const Eigen::Matrix<double, 3, 2> B = TangentBasis(g0);
-    if (!SolveLinear(R_l_b, p_l_c, p_b_c, pre, B, g0, &x)) {
+    if (!SolveLinear(R_l_b, p_l_c, p_b_c, pre, B, g0, &x, &x_sigma)) {
       res.reason = "alignment: gravity refinement non-finite";
       return res;
     }
@@ -145,6 +165,7 @@ AlignmentResult AlignVisualInertial(const std::vector<Eigen::Matrix3d>& R_l_b,
   }
   res.g_l = g;
   res.scale = s;
+  res.scale_rel_sigma = x_sigma / 100.0 / s;
   res.v_b.resize(n);
   for (int i = 0; i < n; ++i) res.v_b[i] = x.segment<3>(3 * i);
   res.ok = true;

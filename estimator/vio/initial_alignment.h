@@ -19,6 +19,9 @@ struct AlignmentResult {
   double scale = 0.0;
   std::vector<Eigen::Vector3d> v_b;                  // velocity of each frame in its body frame
   double acc_excitation = 0.0;                       // std of mean accelerations [m/s^2]
+  // Standard deviation of the scale from the final linear solve (residual variance times the
+  // inverse normal matrix), relative to the scale: how well the window observes it.
+  double scale_rel_sigma = 0.0;
 };
 
 // R_l_b / p_l_c: SfM poses of body rotation and camera position in the reference frame.

@@ -185,6 +185,8 @@ void VioEstimator::Impl::Reset(const std::string& reason, bool count_as_failure)
   fm_.Clear();
   prior_.reset();
   prior_blocks_.clear();
+  bias_prior_pending_ = false;
+  low_inlier_solves_ = 0;
   for (auto& p : pre_) p.reset();
   for (int i = 0; i <= N_; ++i) {
     P_[i].setZero();
@@ -304,6 +306,8 @@ void VioEstimator::Impl::ProcessFrame(const Frame& f) {
     health_.reasons.clear();
   }
   std::string why;
+  health_.visual_inlier_ratio = timing.visual_inlier_ratio;
+  low_inlier_solves_ = timing.visual_inlier_ratio < opt_.failure.min_visual_inlier_ratio ? low_inlier_solves_ + 1 : 0;
   if (DetectFailure(&why)) {
     Reset("failure detected: " + why, true);
     return;
@@ -375,6 +379,22 @@ bool VioEstimator::Impl::TryInitialize() {
                                     al.acc_excitation, opt_.init_min_acc_excitation));
     return false;
   }
+  // Plausibility of the metric scale: a window with little acceleration leaves it poorly
+  // determined (street01 once started at 9.7 m/s instead of 2). Reject and retry on the next
+  // frame (the window slides, the excitation grows), with the reason in the health summary.
+  double max_speed = 0.0;
+  for (int i = 0; i < n; ++i) max_speed = std::max(max_speed, al.v_b[i].norm());
+  if (opt_.init_max_scale_rel_sigma > 0.0 && !(al.scale_rel_sigma <= opt_.init_max_scale_rel_sigma)) {
+    health_.reasons = {Fmt("initialization: scale %.3f poorly observed (relative sigma %.3f > %.3f); "
+                           "waiting for more acceleration", al.scale, al.scale_rel_sigma,
+                           opt_.init_max_scale_rel_sigma)};
+    return false;
+  }
+  if (max_speed > opt_.init_max_speed) {
+    health_.reasons = {Fmt("initialization: implausible speed %.1f m/s > %.1f (scale %.3f)", max_speed,
+                           opt_.init_max_speed, al.scale)};
+    return false;
+  }
   // Gravity-aligned world with the yaw of the oldest body frame removed.
   Eigen::Matrix3d R0 = Eigen::Quaterniond::FromTwoVectors(al.g_l, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const double yaw = Yaw(R0 * R_l_b[0]);
@@ -393,6 +413,7 @@ bool VioEstimator::Impl::TryInitialize() {
     f.solved = false;
   }
   fm_.Triangulate(P_, Rotations(), R_b_c_, p_b_c_, false);
+  bias_prior_pending_ = opt_.init_acc_bias_sigma > 0.0;
   return true;
 }
 
@@ -409,6 +430,11 @@ bool VioEstimator::Impl::DetectFailure(std::string* why) const {
   }
   if (Bg_[k].norm() > fo.max_gyr_bias) {
     *why = Fmt("gyroscope bias %.2f rad/s > %.2f", Bg_[k].norm(), fo.max_gyr_bias);
+    return true;
+  }
+  if (fo.max_low_inlier_solves > 0 && low_inlier_solves_ >= fo.max_low_inlier_solves) {
+    *why = Fmt("visual factors switched off by the robust loss: %.0f%% within 3 sigma (< %.0f%%) for %.0f solves",
+               100.0 * health_.visual_inlier_ratio, 100.0 * fo.min_visual_inlier_ratio, low_inlier_solves_);
     return true;
   }
   if (!P_[k].allFinite() || !Q_[k].coeffs().allFinite() || !V_[k].allFinite()) {

@@ -84,6 +84,10 @@ class VioEstimator::Impl {
   std::shared_ptr<MarginalizationInfo> prior_;
   std::vector<double*> prior_blocks_;
   int last_tracked_count_ = 0;
+  // The initial accelerometer-bias prior (opt_.init_acc_bias_sigma) is still a separate factor
+  // on state 0; it moves into prior_ at the first marginalization of the oldest state.
+  bool bias_prior_pending_ = false;
+  int low_inlier_solves_ = 0;  // consecutive solves below failure.min_visual_inlier_ratio
 
   // IMU.
   std::deque<ImuSample> imu_;  // accepted, not yet integrated into the window

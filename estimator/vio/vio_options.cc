@@ -58,6 +58,11 @@ bool VioOptions::IsValid(std::string* why) const {
   if (max_pending_frames < 1) return fail("max_pending_frames", max_pending_frames, "needs >= 1");
   if (!Positive(init_min_parallax_px)) return fail("init_min_parallax_px", init_min_parallax_px, "needs > 0");
   if (init_min_correspondences < 8) return fail("init_min_correspondences", init_min_correspondences, "needs >= 8");
+  if (!(init_acc_bias_sigma >= 0) || !std::isfinite(init_acc_bias_sigma))
+    return fail("init_acc_bias_sigma", init_acc_bias_sigma, "needs >= 0 (0 = no prior)");
+  if (!(init_max_scale_rel_sigma >= 0) || !std::isfinite(init_max_scale_rel_sigma))
+    return fail("init_max_scale_rel_sigma", init_max_scale_rel_sigma, "needs >= 0 (0 = no check)");
+  if (!Positive(init_max_speed)) return fail("init_max_speed", init_max_speed, "needs > 0");
   if (!(init_min_acc_excitation >= 0)) return fail("init_min_acc_excitation", init_min_acc_excitation, "needs >= 0");
   if (!q_b_c.coeffs().allFinite() || std::abs(q_b_c.norm() - 1.0) > 1e-6)
     return fail("q_b_c.norm", q_b_c.norm(), "needs a unit quaternion");
@@ -78,6 +83,10 @@ bool VioOptions::IsValid(std::string* why) const {
   if (!Positive(failure.max_translation_jump)) return fail("failure.max_translation_jump", failure.max_translation_jump, "needs > 0");
   if (!Positive(failure.max_z_jump)) return fail("failure.max_z_jump", failure.max_z_jump, "needs > 0");
   if (!Positive(failure.max_rotation_jump_deg)) return fail("failure.max_rotation_jump_deg", failure.max_rotation_jump_deg, "needs > 0");
+  if (!(failure.min_visual_inlier_ratio >= 0 && failure.min_visual_inlier_ratio <= 1))
+    return fail("failure.min_visual_inlier_ratio", failure.min_visual_inlier_ratio, "needs 0..1");
+  if (failure.max_low_inlier_solves < 0)
+    return fail("failure.max_low_inlier_solves", failure.max_low_inlier_solves, "needs >= 0 (0 = off)");
   if (failure.min_tracked_features < 0) return fail("failure.min_tracked_features", failure.min_tracked_features, "needs >= 0");
   return true;
 }

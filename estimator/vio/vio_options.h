@@ -35,6 +35,11 @@ struct FailureOptions {
   double max_z_jump = 1.0;          // m
   double max_rotation_jump_deg = 50.0;
   int min_tracked_features = 2;     // tracked with depth in the newest frame (VINS-Mono: 2)
+  // IMU-only runaway: the window keeps solving but the robust loss has switched most visual
+  // residuals off. Failure when fewer than min_visual_inlier_ratio of them are within 3 sigma
+  // for max_low_inlier_solves consecutive solves (0 = check off).
+  double min_visual_inlier_ratio = 0.3;
+  int max_low_inlier_solves = 10;
 };
 
 struct VioOptions {
@@ -61,6 +66,17 @@ struct VioOptions {
   double init_min_parallax_px = 30.0;  // SfM relative-pose parallax (VINS-Mono relativePose)
   int init_min_correspondences = 20;   // VINS-Mono relativePose
   double init_min_acc_excitation = 0.25;  // m/s^2 std of mean accelerations (VINS-Mono)
+  // Prior (per-axis sigma, m/s^2) on the accelerometer bias at initialization, kept in the
+  // marginalization prior; 0 = none (VINS-Mono). Without it a vehicle driving straight leaves
+  // roll/pitch vs. accelerometer bias unobservable and the window drifts along it (street01 s1:
+  // 6 deg pitch error for 140 s, 27 m of height). 0.2 m/s^2 ~ 20 mg, a MEMS turn-on bias bound;
+  // ORB-SLAM3 (Campos et al. 2021) likewise puts a prior on b_a in its inertial initialization.
+  double init_acc_bias_sigma = 0.2;
+  // Alignment plausibility: reject (and retry on the next frame) when the scale's relative
+  // standard deviation from the alignment's least squares exceeds this (0 = no check), or
+  // when a window velocity exceeds init_max_speed (m/s).
+  double init_max_scale_rel_sigma = 0.0;
+  double init_max_speed = 70.0;  // m/s, ~250 km/h: above any road vehicle
   bool compute_covariance = true;   // pose covariance of the newest keyframe after every solve
   // Camera extrinsics: camera in body (IMU) frame.
   Eigen::Quaterniond q_b_c = Eigen::Quaterniond::Identity();

@@ -101,6 +101,9 @@ struct SolveTiming {
   int iterations = 0;
   bool usable = true;        // false: step rejected, previous estimate kept
   int num_features = 0;      // features with a depth in the problem
+  // Fraction of reprojection residuals within 3 sigma after the solve (the rest is mostly
+  // switched off by the robust loss); 1 when the window had none.
+  double visual_inlier_ratio = 1.0;
 };
 
 // Health summary; `reasons` explains every non-tracking state and every reset.
@@ -114,6 +117,7 @@ struct VioHealth {
   std::string last_rejection;        // message of the last rejected input
   int tracked_features = 0;          // in the newest frame
   int unusable_solves = 0;
+  double visual_inlier_ratio = 1.0;  // of the last solve (see SolveTiming)
 };
 
 }  // namespace skygvins::vio

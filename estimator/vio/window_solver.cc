@@ -11,6 +11,7 @@ namespace skygvins::vio {
 namespace {
 
 double Yaw(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
+constexpr double kGaugeSqrtInfo = 1e3;  // 1 mm / 1 mrad of state 0 per unit residual
 double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
@@ -79,8 +80,14 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
   if (prior_) {
     problem.AddResidualBlock(CreateMarginalizationFactor(prior_), nullptr, prior_blocks_);
   } else if (!GaugeObserved()) {
-    problem.SetParameterBlockConstant(pose_par_[0].data());  // gauge of the first solve
+    // Gauge of the first solve: position and yaw of state 0 only. Fixing the whole pose would
+    // also fix the alignment's roll/pitch, and the bias would absorb its error.
+    problem.AddResidualBlock(CreatePositionYawGaugeFactor(P_[0], Q_[0], kGaugeSqrtInfo), nullptr,
+                             pose_par_[0].data());
   }
+  if (bias_prior_pending_)
+    problem.AddResidualBlock(CreateAccBiasPriorFactor(Eigen::Vector3d::Zero(), opt_.init_acc_bias_sigma),
+                             nullptr, sb_par_[0].data());
   for (int i = 0; i < k; ++i) {
     if (!pre_[i + 1] || pre_[i + 1]->sum_dt() > 10.0) continue;  // VINS-Mono skips > 10 s
     problem.AddResidualBlock(CreateImuFactor(pre_[i + 1].get()), nullptr, pose_par_[i].data(),
@@ -127,7 +134,27 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
     for (double v : sb_par_[i]) usable = usable && std::isfinite(v);
   for (double v : inv_depth_) usable = usable && std::isfinite(v);
   timing->usable = usable;
-  if (usable) ParametersToStates();
+  if (usable) {
+    // Inlier ratio of the vision terms at the solution (whitened residual < 3: 3 sigma).
+    int n_in = 0, n_all = 0;
+    int fj = 0;
+    for (const auto& [id, f] : fm_.features()) {
+      if (!fm_.Usable(f)) continue;
+      const double* d = &inv_depth_[fj++];
+      const int i = f.start_frame;
+      for (size_t o = 1; o < f.obs.size(); ++o) {
+        const int j = i + static_cast<int>(o);
+        const ProjectionFactor pf(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info);
+        const double* params[3] = {pose_par_[i].data(), pose_par_[j].data(), d};
+        double r[2];
+        if (!pf.Evaluate(params, r, nullptr)) continue;
+        ++n_all;
+        n_in += r[0] * r[0] + r[1] * r[1] < 9.0;
+      }
+    }
+    timing->visual_inlier_ratio = n_all > 0 ? static_cast<double>(n_in) / n_all : 1.0;
+    ParametersToStates();
+  }
   for (WindowFactorProvider* p : providers_) p->OnSolved(wp, usable);
   return usable;
 }
@@ -146,6 +173,11 @@ void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
         if (std::find(leaving.begin(), leaving.end(), prior_blocks_[b]) != leaving.end())
           drop.push_back(static_cast<int>(b));
       info->AddResidualBlock(CreateMarginalizationFactor(prior_), nullptr, prior_blocks_, drop);
+    }
+    if (bias_prior_pending_) {
+      info->AddResidualBlock(CreateAccBiasPriorFactor(Eigen::Vector3d::Zero(), opt_.init_acc_bias_sigma),
+                             nullptr, {sb_par_[0].data()}, {0});
+      bias_prior_pending_ = false;
     }
     if (pre_[1] && pre_[1]->sum_dt() < 10.0)
       info->AddResidualBlock(CreateImuFactor(pre_[1].get()), nullptr,

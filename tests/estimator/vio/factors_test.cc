@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <memory>
 #include <random>
 
@@ -145,6 +146,59 @@ TEST(Factors, ProjectionFactorJacobiansMatchNumeric) {
     const Eigen::Vector3d pt_j(0.1 * u(rng), 0.1 * u(rng), 1.0);
     ProjectionFactor f(pt_i, pt_j, SyntheticScene::QBodyCam(), SyntheticScene::PBodyCam(), 460.0 / 1.5);
     ExpectJacobiansMatch(f, manifolds, {pi.data(), pj.data(), &inv_depth}, 1e-5);
+  }
+}
+
+TEST(Factors, AccBiasPriorAndGaugeFactorJacobiansMatchNumeric) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  PoseManifold pm;
+  for (int trial = 0; trial < 10; ++trial) {
+    std::array<double, 9> sb;
+    for (double& v : sb) v = u(rng);
+    std::unique_ptr<ceres::CostFunction> bias(
+        CreateAccBiasPriorFactor(Eigen::Vector3d(0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)), 0.2));
+    ExpectJacobiansMatch(*bias, {nullptr}, {sb.data()}, 1e-6);
+    auto ref = RandomPose(rng);
+    auto x = ref;
+    const Eigen::Quaterniond q = Eigen::Map<Eigen::Quaterniond>(ref.data() + 3) *
+                                 QuatExp(Eigen::Vector3d(0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng)));
+    x[0] += u(rng);
+    x[3] = q.x(); x[4] = q.y(); x[5] = q.z(); x[6] = q.w();
+    std::unique_ptr<ceres::CostFunction> gauge(CreatePositionYawGaugeFactor(
+        Eigen::Map<Eigen::Vector3d>(ref.data()), Eigen::Map<Eigen::Quaterniond>(ref.data() + 3), 1e3));
+    ExpectJacobiansMatch(*gauge, {&pm}, {x.data()}, 1e-5);
+  }
+}
+
+TEST(Factors, GaugeFactorPinsPositionAndYawButNotTilt) {
+  // At its reference the gauge factor's tangent Jacobian has rank 4: translation and the rotation
+  // about world z are constrained, roll and pitch (rotations about horizontal world axes) are free.
+  std::mt19937 rng(6);
+  for (int trial = 0; trial < 5; ++trial) {
+    auto x = RandomPose(rng);
+    const Eigen::Quaterniond q(x[6], x[3], x[4], x[5]);
+    std::unique_ptr<ceres::CostFunction> gauge(
+        CreatePositionYawGaugeFactor(Eigen::Map<Eigen::Vector3d>(x.data()), q, 1e3));
+    Eigen::Matrix<double, 4, 7, Eigen::RowMajor> J;
+    double r[4];
+    double* jac[1] = {J.data()};
+    const double* params[1] = {x.data()};
+    ASSERT_TRUE(gauge->Evaluate(params, r, jac));
+    EXPECT_LT(Eigen::Map<Eigen::Vector4d>(r).norm(), 1e-9);
+    const Eigen::Matrix<double, 4, 6> Jt = J * PosePlusJacobian(x.data());
+    // Body-frame tangent of a world-frame rotation about axis a: δθ = R^T a.
+    const Eigen::Matrix3d Rt = q.toRotationMatrix().transpose();
+    for (const Eigen::Vector3d& a : {Eigen::Vector3d::UnitX().eval(), Eigen::Vector3d::UnitY().eval()}) {
+      Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+      d.tail<3>() = Rt * a;
+      EXPECT_LT((Jt * d).norm(), 1e-9) << "tilt about world axis " << a.transpose() << " is constrained";
+    }
+    Eigen::Matrix<double, 6, 1> yaw = Eigen::Matrix<double, 6, 1>::Zero();
+    yaw.tail<3>() = Rt * Eigen::Vector3d::UnitZ();
+    EXPECT_NEAR((Jt * yaw).norm(), 1e3, 1.0);
+    const Eigen::FullPivLU<Eigen::Matrix<double, 4, 6>> lu(Jt);
+    EXPECT_EQ(lu.rank(), 4);
   }
 }
 
