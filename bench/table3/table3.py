@@ -6,11 +6,20 @@ For every scenario: simulate (or reuse) a dataset, run `skygvins run` in every m
 verdicts with the simulator's labels (gnss_truth.csv: NLOS positive). Then check the claims of
 issue 6 and say which hold.
 
+Modes are the command's (vio, gvins, skygvins-otsu, skygvins-local, skygvins-ours) plus ablation
+rows written MODE+TOKEN...: +fde / +nofde turn our chi-square fault exclusion on/off, +robust /
++norobust our Huber loss on GNSS factors (neither is in GVINS). `gvins+robust+fde` is GVINS with
+our additions but without the sky mask, so skygvins-otsu against it is the sky mask's own gain;
+`skygvins-otsu+norobust+nofde` is the paper's Sky-GVINS literally (GVINS + the sky mask only).
+The issue's claims are checked on the command's modes; ablation rows are reported.
+
 usage: table3.py --skygvins BUILD/tools/skygvins/skygvins [--seed 1] [--duration 360]
                  [--work DIR] [--scenarios street01,...] [--modes ...] [--reuse] [--no-check]
+                 [--datasets DIR] [--jobs N]
                  [--outage T0]   # also the 60 s GNSS outage check (outage.py) on street01 from T0 s
 """
 import argparse
+import concurrent.futures
 import csv
 import os
 import re
@@ -22,9 +31,28 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import outage  # noqa: E402
 
 SCENARIOS = ["street01", "street02", "street03", "bridge01"]
-MODES = ["vio", "gvins", "skygvins-local", "skygvins-otsu", "skygvins-ours"]
+MODES = ["vio", "gvins", "gvins+robust+fde", "skygvins-local", "skygvins-otsu", "skygvins-ours"]
+COMMAND_MODES = ["vio", "gvins", "skygvins-local", "skygvins-otsu", "skygvins-ours"]
 LABEL = {"vio": "VIO (VINS-Mono role)", "gvins": "GVINS (elevation mask)", "skygvins-local": "Sky-GVINS(L)",
-         "skygvins-otsu": "Sky-GVINS(O)", "skygvins-ours": "Sky-GVINS(ours)"}
+         "skygvins-otsu": "Sky-GVINS(O)", "skygvins-ours": "Sky-GVINS(ours)",
+         "gvins+robust+fde": "  ablation: GVINS+Huber+FDE", "skygvins-otsu+norobust+nofde": "  ablation: (O) mask only"}
+TOKENS = {"fde": "gnss.fault_exclusion=true", "nofde": "gnss.fault_exclusion=false",
+          "robust": "gnss.robust_loss=true", "norobust": "gnss.robust_loss=false"}
+
+
+def mode_args(spec):
+    """'gvins+robust+fde' -> ['--mode', 'gvins', '--set', 'gnss.robust_loss=true', ...]."""
+    base, *tokens = spec.split("+")
+    args = ["--mode", base]
+    for t in tokens:
+        if t not in TOKENS:
+            raise SystemExit(f"mode '{spec}': unknown ablation token '+{t}' (known: {', '.join(TOKENS)})")
+        args += ["--set", TOKENS[t]]
+    return args
+
+
+def file_tag(spec):
+    return spec.replace("+", "_")
 
 
 def run(cmd, log):
@@ -80,44 +108,65 @@ def main():
     ap.add_argument("--datasets", default="", help="folder holding <scenario>/ datasets to use as they are")
     ap.add_argument("--reuse", action="store_true", help="reuse datasets already in --work")
     ap.add_argument("--no-check", action="store_true", help="print the table only (smoke runs)")
+    ap.add_argument("--jobs", type=int, default=1, help="runs at a time (each run is single-threaded)")
     ap.add_argument("--outage", type=float, default=-1.0,
                     help="also run the 60 s GNSS outage check on street01 starting T0 s in (GNSS modes)")
     a = ap.parse_args()
     scenarios = [s for s in a.scenarios.split(",") if s]
     modes = [m for m in a.modes.split(",") if m]
+    for m in modes:
+        mode_args(m)  # fail early on a bad spec
     os.makedirs(a.work, exist_ok=True)
     ate, nlos, speed = {}, {}, {}
-    for sc in scenarios:
-        ds = os.path.join(a.datasets, sc) if a.datasets else os.path.join(a.work, f"{sc}_seed{a.seed}")
-        if not a.datasets and not (a.reuse and os.path.exists(os.path.join(ds, "dataset.yaml"))):
-            rc, out, _ = run([a.skygvins, "sim", "--scenario", sc, "--seed", str(a.seed), "--duration",
-                              str(a.duration), "--out", ds, "--quiet"], os.path.join(a.work, f"{sc}_sim.log"))
+
+    def dataset_of(sc):
+        return os.path.join(a.datasets, sc) if a.datasets else os.path.join(a.work, f"{sc}_seed{a.seed}")
+
+    def simulate(sc):
+        ds = dataset_of(sc)
+        if a.datasets or (a.reuse and os.path.exists(os.path.join(ds, "dataset.yaml"))):
+            return sc, 0, ""
+        rc, out, _ = run([a.skygvins, "sim", "--scenario", sc, "--seed", str(a.seed), "--duration",
+                          str(a.duration), "--out", ds, "--quiet"], os.path.join(a.work, f"{sc}_sim.log"))
+        return sc, rc, out
+
+    def run_one(sc, mode):
+        ds = dataset_of(sc)
+        tag = file_tag(mode)
+        est = os.path.join(a.work, f"{sc}_{tag}.tum")
+        sats = os.path.join(a.work, f"{sc}_{tag}_sats.csv")
+        cmd = [a.skygvins, "run", "--dataset", ds] + mode_args(mode) + ["--out", est, "--quiet"]
+        if mode != "vio":
+            cmd += ["--sats", sats]
+        rc, out, wall = run(cmd, os.path.join(a.work, f"{sc}_{tag}_run.log"))
+        # Speed on one core: process CPU time (the machine is shared, wall time is not the
+        # estimator's); the wall-clock figure is in the run log.
+        m = re.search(r"([0-9.]+)x real time on one core", out) or re.search(r"([0-9.]+)x real time", out)
+        sp = float(m.group(1)) if m else None
+        if rc != 0:
+            print(f"{sc} {mode}: run failed (see {a.work}/{sc}_{tag}_run.log): {out.strip()[-300:]}", file=sys.stderr)
+            return sc, mode, None, sp, None
+        align = "se3" if mode == "vio" else "none"
+        rc, out, _ = run([a.skygvins, "eval", "--gt", os.path.join(ds, "groundtruth.tum"), "--est", est,
+                          "--align", align], os.path.join(a.work, f"{sc}_{tag}_eval.log"))
+        st = None
+        truth = os.path.join(ds, "gnss_truth.csv")
+        if mode.startswith("skygvins") and os.path.exists(truth) and os.path.exists(sats):
+            st = nlos_stats(sats, truth)
+        return sc, mode, ate_rmse(out) if rc == 0 else None, sp, st
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, a.jobs)) as pool:
+        for sc, rc, out in pool.map(simulate, scenarios):
             if rc != 0:
                 print(f"{sc}: simulation failed:\n{out}", file=sys.stderr)
                 return 1
-        for mode in modes:
-            est = os.path.join(a.work, f"{sc}_{mode}.tum")
-            sats = os.path.join(a.work, f"{sc}_{mode}_sats.csv")
-            cmd = [a.skygvins, "run", "--dataset", ds, "--mode", mode, "--out", est, "--quiet"]
-            if mode != "vio":
-                cmd += ["--sats", sats]
-            rc, out, wall = run(cmd, os.path.join(a.work, f"{sc}_{mode}_run.log"))
-            # Speed on one core: process CPU time (the machine is shared, wall time is not the
-            # estimator's); the wall-clock figure is in the run log.
-            m = re.search(r"([0-9.]+)x real time on one core", out) or re.search(r"([0-9.]+)x real time", out)
-            speed[(sc, mode)] = float(m.group(1)) if m else None
-            if rc != 0:
-                print(f"{sc} {mode}: run failed (see {a.work}/{sc}_{mode}_run.log): {out.strip()[-300:]}",
-                      file=sys.stderr)
-                ate[(sc, mode)] = None
-                continue
-            align = "se3" if mode == "vio" else "none"
-            rc, out, _ = run([a.skygvins, "eval", "--gt", os.path.join(ds, "groundtruth.tum"), "--est", est,
-                              "--align", align], os.path.join(a.work, f"{sc}_{mode}_eval.log"))
-            ate[(sc, mode)] = ate_rmse(out) if rc == 0 else None
-            truth = os.path.join(ds, "gnss_truth.csv")
-            if mode.startswith("skygvins") and os.path.exists(truth) and os.path.exists(sats):
-                nlos[(sc, mode)] = nlos_stats(sats, truth)
+        jobs = [pool.submit(run_one, sc, mode) for sc in scenarios for mode in modes]
+        for j in jobs:
+            sc, mode, v, sp, st = j.result()
+            ate[(sc, mode)] = v
+            speed[(sc, mode)] = sp
+            if st is not None:
+                nlos[(sc, mode)] = st
 
     def fmt(v):
         return "   -   " if v is None else f"{v:7.2f}"
@@ -136,15 +185,26 @@ def main():
                 st = nlos.get((s, mode))
                 cells.append("      -      " if st is None else f"{st[0]:.2f}/{st[1]:.2f} ({st[2]},{st[3]})")
             print(f"{LABEL.get(mode, mode):26s}" + "  ".join(f"{c:>20s}" for c in cells))
-    print("\nspeed (x real time on one core, CPU time): " + ", ".join(
-        f"{s}/{m} {speed[(s, m)]:.1f}" for (s, m) in speed if speed[(s, m)] is not None))
+    print("\nspeed (x real time on one core, CPU time):")
+    for mode in modes:
+        print(f"{LABEL.get(mode, mode):26s}" + "".join(
+            f"{(f'{speed[(s, mode)]:.1f}x' if speed.get((s, mode)) is not None else '-'):>10s}" for s in scenarios))
+    # The sky mask's own contribution: skygvins-otsu against GVINS with the same additions.
+    for s in scenarios:
+        g, r, o = ate.get((s, "gvins")), ate.get((s, "gvins+robust+fde")), ate.get((s, "skygvins-otsu"))
+        if g and o:
+            line = f"  {s}: skygvins-otsu vs gvins {100 * (o - g) / g:+.0f} %"
+            if r:
+                line += f"; vs gvins+robust+fde (sky mask alone) {100 * (o - r) / r:+.0f} %; " \
+                        f"robust+fde alone vs gvins {100 * (r - g) / g:+.0f} %"
+            print(line)
     fails = []
     if a.outage >= 0 and "street01" in scenarios:
         ds = os.path.join(a.datasets, "street01") if a.datasets else os.path.join(a.work, f"street01_seed{a.seed}")
         print(f"\nGNSS outage {a.outage:.0f}-{a.outage + 60:.0f} s on street01 (DEGRADED on VIO, re-anchor <= 10 epochs, "
               "no jump >= 3 sigma):")
         for mode in modes:
-            if mode == "vio":
+            if mode == "vio" or "+" in mode:
                 continue
             f, info = outage.check(a.skygvins, ds, mode, a.outage, 60.0, a.work)
             print(f"  {mode:16s} " + ("ok  " if not f else "FAIL") + "  " + ", ".join(
@@ -170,10 +230,10 @@ def main():
         for s in scenarios:
             v = get(s, "vio")
             for m in modes:
-                if m != "vio" and (get(s, m) is None or v is None or not get(s, m) < v):
+                if m in COMMAND_MODES and m != "vio" and (get(s, m) is None or v is None or not get(s, m) < v):
                     fails.append(f"{s}: {m} {fmt(get(s, m)).strip()} does not beat vio {fmt(v).strip()}")
     for (s, m), x in speed.items():
-        if s == "street01" and (x is None or x < 5.0):
+        if s == "street01" and m in COMMAND_MODES and (x is None or x < 5.0):
             fails.append(f"street01/{m}: {x} x real time < 5x")
     print("\nclaims: " + ("all hold" if not fails else f"{len(fails)} fail"))
     for f in fails:

@@ -47,15 +47,14 @@ Eigen::Matrix3d RotZ(double psi) { return Eigen::AngleAxisd(psi, Eigen::Vector3d
 
 // What each mode turns on. gvins reproduces GVINS: elevation mask only, no fault exclusion and
 // no robust loss on GNSS factors (GVINS has neither). skygvins adds the sky mask, the
-// chi-square / leave-one-out pass after it, and a Huber loss on GNSS factors.
-EstimatorOptions EffectiveOptions(EstimatorOptions o) {
-  if (o.mode == EstimatorMode::kGvins) o.gnss.fault_exclusion = false;
-  return o;
-}
+// chi-square / leave-one-out pass after it, and a Huber loss on GNSS factors. Options set
+// explicitly (ablations) win over the mode's defaults.
+EstimatorOptions EffectiveOptions(EstimatorOptions o) { return ResolveModeDefaults(std::move(o)); }
 
 GnssWindowOptions MakeWindowOptions(const EstimatorOptions& o) {
   GnssWindowOptions w;
-  w.robust = o.mode == EstimatorMode::kSkyGvins;
+  w.robust = o.gnss.robust_loss.value_or(o.mode == EstimatorMode::kSkyGvins);
+  w.huber_whitened = o.gnss.huber_whitened;
   // The window fuses an epoch with any number of satellites (GVINS gains from even one: the VIO
   // holds the position, clock factors tie the receiver clocks across epochs).
   w.min_satellites = 1;
@@ -260,7 +259,13 @@ struct Estimator::Impl {
           break;
         }
         case 3: OnGnss(std::get<3>(it.payload).epoch, it.t_ns); break;
-        case 4: sky.AddImage(std::move(std::get<4>(it.payload))); break;
+        case 4: {
+          // Inputs leave the reorder buffer in time order: the attitude now is the one at the
+          // image's time (IMU-propagated to the newest sample before it).
+          CheckVioResets();
+          sky.AddImage(std::move(std::get<4>(it.payload)), BodyAttitudeNow(Aligned()));
+          break;
+        }
       }
       if (it.payload.index() == 1 || it.payload.index() == 2 || it.payload.index() == 3)
         snap.last_solve_ms = Elapsed(t0);
@@ -297,11 +302,22 @@ struct Estimator::Impl {
     return s;
   }
 
+  // The body attitude now (the newest processed input's time), in the VIO world frame (numbered
+  // by VIO resets) or the IMU-only attitude's (frame -1); the same source as SkyAttitudeEnu uses.
+  std::optional<SkyGate::BodyAttitude> BodyAttitudeNow(bool aligned) const {
+    if (vio_ && aligned && VioValid()) return SkyGate::BodyAttitude{vio_->LatestPose().q_w_b, 1 + vio_resets_seen};
+    if (!attitude.ready()) return std::nullopt;
+    return SkyGate::BodyAttitude{attitude.q_w_b(), -1};
+  }
+
   std::optional<SkyGate::Attitude> SkyAttitudeEnu() const {
-    if (vio_ && Aligned() && VioValid()) return SkyGate::Attitude{AnchorEcef(), Psi(), vio_->LatestPose().q_w_b};
+    if (vio_ && Aligned() && VioValid()) {
+      const SkyGate::BodyAttitude b = *BodyAttitudeNow(true);
+      return SkyGate::Attitude{AnchorEcef(), Psi(), b.q_w_b, b.frame};
+    }
     // Before alignment (or without VIO): IMU attitude with the Doppler heading.
     if (!heading_ok || !has_anchor || !attitude.ready()) return std::nullopt;
-    return SkyGate::Attitude{anchor_ecef, psi_heading, attitude.q_w_b()};
+    return SkyGate::Attitude{anchor_ecef, psi_heading, attitude.q_w_b(), -1};
   }
 
   void CheckVioResets() {
@@ -401,7 +417,7 @@ struct Estimator::Impl {
     snap.satellites = r.sats;
     snap.num_used_satellites = 0;
     for (const SatelliteRecord& s : r.sats) snap.num_used_satellites += s.used ? 1 : 0;
-    snap.sky_image_t_ns = r.sky_used ? sky.last_image_t_ns() : 0;
+    snap.sky_image_t_ns = r.sky_used ? sky.last_mask().t_ns : 0;  // the image the verdicts came from
     last_epoch = std::move(r);
     // Without a camera stream, publish one pose per GNSS epoch.
     if (last_camera_t == 0 || NsToSec(t - last_camera_t) > 1.0) EmitPose(t);

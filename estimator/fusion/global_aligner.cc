@@ -31,7 +31,12 @@ struct PriorCost {
 
 }  // namespace
 
-GlobalAligner::GlobalAligner(const EstimatorOptions& options, const AlignerOptions& aopt) : opt_(options), a_(aopt) {}
+GlobalAligner::GlobalAligner(const EstimatorOptions& options, const AlignerOptions& aopt)
+    : opt_(ResolveModeDefaults(options)), a_(aopt) {}
+
+ceres::LossFunction* GlobalAligner::NewLoss() const {
+  return opt_.gnss.robust_loss.value_or(false) ? new ceres::HuberLoss(a_.huber_whitened) : nullptr;
+}
 
 void GlobalAligner::Reset(const std::string& why) {
   epochs_.clear();
@@ -169,12 +174,11 @@ bool GlobalAligner::Solve(bool init) {
     bool used_clock[4] = {false, false, false, false};
     for (const GnssMeasurement& m : e.meas) {
       used_clock[m.clock_index] = true;
-      problem.AddResidualBlock(new PseudorangeFactor(m, 0.0, lever, R_ecef_enu_),
-                               new ceres::HuberLoss(a_.huber_whitened), pose[k].data(), pose2[k].data(), &psi, anchor,
-                               &clk[k][m.clock_index]);
+      problem.AddResidualBlock(new PseudorangeFactor(m, 0.0, lever, R_ecef_enu_), NewLoss(), pose[k].data(),
+                               pose2[k].data(), &psi, anchor, &clk[k][m.clock_index]);
       if (m.has_doppler)
-        problem.AddResidualBlock(new DopplerFactor(m, 0.0, lever, R_ecef_enu_), new ceres::HuberLoss(a_.huber_whitened),
-                                 pose[k].data(), sb[k].data(), pose2[k].data(), sb2[k].data(), &psi, anchor, &drift[k]);
+        problem.AddResidualBlock(new DopplerFactor(m, 0.0, lever, R_ecef_enu_), NewLoss(), pose[k].data(),
+                                 sb[k].data(), pose2[k].data(), sb2[k].data(), &psi, anchor, &drift[k]);
     }
     if (k > 0) {
       const double dt = NsToSec(e.t_ns - epochs_[k - 1].t_ns);

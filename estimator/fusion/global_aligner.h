@@ -1,7 +1,7 @@
 #pragma once
 // GNSS-VI alignment and the global part of the window: yaw offset psi, anchor (ECEF origin of the
 // local world frame) and receiver clocks, estimated from raw pseudoranges and Dopplers against
-// the VIO trajectory (pseudorange/Doppler/clock factors of gnss_factors.h, robust loss).
+// the VIO trajectory (pseudorange/Doppler/clock factors of gnss_factors.h; robust loss per gnss.robust_loss).
 //
 // Initialization (paper section 3.3), gated by GNSS epochs (not frames), so 1 Hz GNSS with 10-30 Hz
 // cameras works: (1) coarse anchor from the per-epoch WLS fixes, (2) yaw offset and clock drift
@@ -19,6 +19,10 @@
 #include "estimator/fusion/gnss_frontend.h"
 #include "estimator/fusion/options.h"
 
+namespace ceres {
+class LossFunction;
+}
+
 namespace skygvins::fusion {
 
 struct LocalState {
@@ -35,7 +39,7 @@ struct AlignerOptions {
   double window_s = 20.0;            // sliding window of epochs used per solve
   double epoch_spacing_s = 0.45;     // decimation: keep epochs at least this far apart
   double solve_every_s = 0.9;        // solve cadence once aligned
-  double huber_whitened = 2.0;       // robust loss scale on whitened GNSS residuals
+  double huber_whitened = 2.0;       // robust loss scale on whitened GNSS residuals (if gnss.robust_loss)
   double clock_sigma_m = 2.0;        // bias-drift consistency sigma per epoch pair
   double drift_sigma = 0.1;          // GVINS sigma_ddt
   double prior_anchor_sigma_m = 3.0;
@@ -85,6 +89,9 @@ class GlobalAligner {
     double drift_mps;
   };
   bool TryInitialize();
+  // Huber on the GNSS factors when gnss.robust_loss (skygvins); none in gvins, as GVINS' own
+  // initializer and window (plain least squares). Owned by the problem.
+  ceres::LossFunction* NewLoss() const;
   bool Solve(bool init);
 
   EstimatorOptions opt_;

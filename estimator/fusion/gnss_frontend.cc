@@ -90,7 +90,7 @@ namespace {
 
 }  // namespace
 
-GnssFrontEnd::GnssFrontEnd(const EstimatorOptions& options) : opt_(options) {
+GnssFrontEnd::GnssFrontEnd(const EstimatorOptions& options) : opt_(ResolveModeDefaults(options)) {
   store_.windows.gps_s = opt_.gnss.max_ephemeris_age_s;
   store_.windows.galileo_s = std::max(opt_.gnss.max_ephemeris_age_s, store_.windows.galileo_s);
   store_.windows.beidou_s = std::max(opt_.gnss.max_ephemeris_age_s, store_.windows.beidou_s);

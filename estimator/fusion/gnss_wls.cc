@@ -123,7 +123,7 @@ FdeResult SolveWithFde(const std::vector<GnssMeasurement>& meas, const Eigen::Ve
     res.why = res.fix.why;
     return res;
   }
-  if (!g.fault_exclusion) return res;
+  if (!g.fault_exclusion.value_or(true)) return res;  // resolved per mode by the estimator
   int remaining = static_cast<int>(meas.size());
   for (int round = 0; round < max_exclusions && !Passes(res.fix, g.chi2_alpha); ++round) {
     if (remaining < 6) {

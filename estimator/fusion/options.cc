@@ -1,6 +1,8 @@
 #include "estimator/fusion/options.h"
 
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 namespace skygvins::fusion {
@@ -72,7 +74,15 @@ bool EstimatorOptions::Validate(std::string* why) const {
   if (!(g.max_gdop > 1.0)) return Fail(why, Kv("gnss.max_gdop", g.max_gdop, "must be > 1"));
   if (!(g.chi2_alpha > 0.0 && g.chi2_alpha < 0.5)) return Fail(why, Kv("gnss.chi2_alpha", g.chi2_alpha, "must be in (0, 0.5)"));
   if (!(g.stale_after_s > 0.0)) return Fail(why, Kv("gnss.stale_after_s", g.stale_after_s, "must be > 0"));
-  if (!(g.huber_pr_m > 0.0)) return Fail(why, Kv("gnss.huber_pr_m", g.huber_pr_m, "must be > 0"));
+  if (!(g.huber_whitened > 0.0)) return Fail(why, Kv("gnss.huber_whitened", g.huber_whitened, "must be > 0"));
+  if (sky.neighbourhood_radius_px < 0 || sky.neighbourhood_radius_px > 64)
+    return Fail(why, Kv("sky.neighbourhood_radius_px", sky.neighbourhood_radius_px, "must be in [0, 64]"));
+  if (!(sky.attitude_sigma_deg >= 0.0 && sky.attitude_sigma_deg <= 10.0))
+    return Fail(why, Kv("sky.attitude_sigma_deg", sky.attitude_sigma_deg, "must be in [0, 10]"));
+  if (!(sky.margin_sigmas >= 0.0 && sky.margin_sigmas <= 10.0))
+    return Fail(why, Kv("sky.margin_sigmas", sky.margin_sigmas, "must be in [0, 10]"));
+  if (!(sky.los_min_sky_fraction > 0.0 && sky.los_min_sky_fraction <= 1.0))
+    return Fail(why, Kv("sky.los_min_sky_fraction", sky.los_min_sky_fraction, "must be in (0, 1]"));
   if (!(sky.max_image_offset_s >= 0.0 && sky.max_image_offset_s <= 5.0))
     return Fail(why, Kv("sky.max_image_offset_s", sky.max_image_offset_s, "must be in [0, 5]"));
   if (!(sky.max_mask_reuse_s >= sky.max_image_offset_s && sky.max_mask_reuse_s <= 5.0))
@@ -119,6 +129,79 @@ bool ParseMode(std::string_view text, EstimatorOptions* options, std::string* wh
   }
   return Fail(why, "mode '" + std::string(text) +
                        "': expected vio, gvins, skygvins, skygvins-otsu, skygvins-local or skygvins-ours");
+}
+
+EstimatorOptions ResolveModeDefaults(EstimatorOptions o) {
+  // gvins reproduces GVINS (no fault exclusion, no robust loss on GNSS factors); skygvins adds both.
+  const bool ours = o.mode == EstimatorMode::kSkyGvins;
+  if (!o.gnss.fault_exclusion) o.gnss.fault_exclusion = ours;
+  if (!o.gnss.robust_loss) o.gnss.robust_loss = ours;
+  return o;
+}
+
+namespace {
+
+bool ParseBool(std::string_view v, std::optional<bool>* out) {
+  if (v == "true" || v == "1" || v == "on") {
+    *out = true;
+  } else if (v == "false" || v == "0" || v == "off") {
+    *out = false;
+  } else if (v == "default") {
+    out->reset();
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool ParseNumber(std::string_view v, double* out) {
+  const std::string s(v);
+  char* end = nullptr;
+  const double x = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || !std::isfinite(x)) return false;
+  *out = x;
+  return true;
+}
+
+}  // namespace
+
+bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
+  const size_t eq = kv.find('=');
+  if (eq == std::string_view::npos || eq == 0)
+    return Fail(why, "option '" + std::string(kv) + "': expected key=value");
+  const std::string_view key = kv.substr(0, eq), value = kv.substr(eq + 1);
+  const std::string k(key);
+  std::optional<bool>* flag = key == "gnss.fault_exclusion" ? &o->gnss.fault_exclusion
+                              : key == "gnss.robust_loss"   ? &o->gnss.robust_loss
+                                                            : nullptr;
+  if (flag) {
+    if (!ParseBool(value, flag)) return Fail(why, k + " = '" + std::string(value) + "': expected true, false or default");
+    return true;
+  }
+  double* number = key == "gnss.huber_whitened"           ? &o->gnss.huber_whitened
+                   : key == "gnss.elevation_mask_deg"     ? &o->gnss.elevation_mask_deg
+                   : key == "gnss.los_elevation_mask_deg" ? &o->gnss.los_elevation_mask_deg
+                   : key == "sky.los_min_sky_fraction"    ? &o->sky.los_min_sky_fraction
+                   : key == "sky.attitude_sigma_deg"      ? &o->sky.attitude_sigma_deg
+                   : key == "sky.margin_sigmas"           ? &o->sky.margin_sigmas
+                   : key == "sky.max_mask_reuse_s"        ? &o->sky.max_mask_reuse_s
+                   : key == "sky.max_image_offset_s"      ? &o->sky.max_image_offset_s
+                                                          : nullptr;
+  double x = 0.0;
+  if (number || key == "sky.neighbourhood_radius_px") {
+    if (!ParseNumber(value, &x)) return Fail(why, k + " = '" + std::string(value) + "': expected a number");
+    if (number) {
+      *number = x;
+    } else {
+      if (x != std::floor(x) || std::abs(x) > 1e6) return Fail(why, k + " = '" + std::string(value) + "': expected an integer");
+      o->sky.neighbourhood_radius_px = static_cast<int>(x);
+    }
+    return true;
+  }
+  return Fail(why, "option '" + k + "' unknown (gnss.fault_exclusion, gnss.robust_loss, gnss.huber_whitened, "
+                   "gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px, "
+                   "sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_mask_reuse_s, "
+                   "sky.max_image_offset_s)");
 }
 
 }  // namespace skygvins::fusion

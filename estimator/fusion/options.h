@@ -45,12 +45,18 @@ struct GnssOptions {
   int min_satellites = 5;                  // below: GNSS factors skipped (GEOMETRY)
   double max_gdop = 30.0;                  // RTKLIB pntpos
   double chi2_alpha = 0.001;               // fault detection significance (RTKLIB)
-  bool fault_exclusion = true;             // chi-square + leave-one-out after the sky mask
+  // Our additions to GVINS, which has neither (GVINS estimator: GNSS factors without a loss
+  // function, SPP without fault detection; ALGORITHMS.md): a chi-square + leave-one-out fault
+  // exclusion pass after the sky mask, and a Huber loss on the window's GNSS factors.
+  // Unset: the mode's default, off in gvins (the paper's baseline) and on in skygvins; set them
+  // to run an ablation (e.g. gvins with both: what our additions give without the sky mask).
+  std::optional<bool> fault_exclusion;
+  std::optional<bool> robust_loss;
+  double huber_whitened = 2.0;             // Huber threshold, sigmas of the whitened residual
   double stale_after_s = 3.0;              // GNSS considered absent after this gap (sensor time)
   // After the three-step GNSS-VI initialization, put pseudorange/Doppler/clock factors into the
   // VIO window (tight coupling, GVINS). false: keep aligning the VIO trajectory loosely.
   bool tight_coupling = true;
-  double huber_pr_m = 5.0;                 // robust loss scale on pseudorange residuals (whitened units x sigma)
 };
 
 struct SkyOptions {
@@ -59,6 +65,21 @@ struct SkyOptions {
   // Else the latest earlier image is reused with the current attitude if at most this old (a
   // 1 Hz sky camera then gates every 10 Hz GNSS epoch; must be >= max_image_offset_s).
   double max_mask_reuse_s = 1.0;
+  // Back-projection test (sky module): a satellite is LOS if at least los_min_sky_fraction of
+  // the (2r+1)^2 pixels around its projection are sky, r = neighbourhood_radius_px. Used as
+  // given when attitude_sigma_deg = 0.
+  int neighbourhood_radius_px = 3;
+  double los_min_sky_fraction = 0.5;
+  // Pixel margin from the attitude uncertainty: a satellite is LOS only if every pixel within
+  // r = ceil(margin_sigmas * attitude_sigma * f) of its projection is sky (f: the sky camera's
+  // focal length in px/rad, the fisheye's angular scale; a rotation error moves a projection by
+  // at most ~f * angle); otherwise NLOS, as the paper rejects satellites on non-sky pixels. A
+  // satellite grazing a roof edge within the pose error is not trusted. 0.15 deg: the attitude
+  // error of the converged VIO in ENU on the simulated street01 (tilt 0.04 deg, yaw 0.1-0.4 deg at
+  // ~400 px from the centre); 3 sigma of it is 4.3 px at f = 543 (the back-projection error
+  // measured there after convergence: p99 4.4 px) -> r = 5 px.
+  double attitude_sigma_deg = 0.15;
+  double margin_sigmas = 3.0;
   camera::CameraParams camera = camera::ReferenceSkyFisheye();  // sky camera intrinsics
   // Rotation of the sky camera in the body (IMU) frame; default: optical axis up (camera z = body z).
   Eigen::Quaterniond q_b_sky = Eigen::Quaterniond::Identity();
@@ -100,5 +121,16 @@ struct EstimatorOptions {
 
 // Parses "vio", "gvins", "skygvins" and the command's "skygvins-<method>" (sets sky.method).
 bool ParseMode(std::string_view text, EstimatorOptions* options, std::string* why);
+
+// The mode's defaults for every unset option (fault_exclusion, robust_loss): what the estimator runs.
+EstimatorOptions ResolveModeDefaults(EstimatorOptions options);
+
+// Sets one option from "key=value" (ablations and experiments from the command line). Keys:
+// gnss.fault_exclusion, gnss.robust_loss (true/false/1/0/default), gnss.huber_whitened,
+// gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px,
+// sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_mask_reuse_s,
+// sky.max_image_offset_s.
+// Unknown keys and bad values fail with *why naming the key; Validate() still checks ranges.
+bool SetOption(std::string_view key_value, EstimatorOptions* options, std::string* why);
 
 }  // namespace skygvins::fusion

@@ -1,11 +1,13 @@
 #include "estimator/fusion/sky_gate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
 
 #include "estimator/camera/camera_model.h"
+#include "estimator/common/constants.h"
 #include "estimator/sky/backprojection.h"
 #include "estimator/sky/segmentation.h"
 #include "estimator/sky/valid_region.h"
@@ -51,6 +53,15 @@ struct SkyGate::Impl {
 
 SkyGate::SkyGate(const EstimatorOptions& options) : impl_(std::make_unique<Impl>()), opt_(options) {
   if (options.mode != EstimatorMode::kSkyGvins) return;
+  impl_->bp.neighbourhood_radius_px = options.sky.neighbourhood_radius_px;
+  impl_->bp.los_min_sky_fraction = options.sky.los_min_sky_fraction;
+  const double margin_rad = options.sky.margin_sigmas * options.sky.attitude_sigma_deg * kDegToRad;
+  if (margin_rad > 0.0) {
+    // LOS only if the whole neighbourhood within the attitude margin is sky (options.h).
+    const double f = std::max(options.sky.camera.fx, options.sky.camera.fy);
+    impl_->bp.neighbourhood_radius_px = std::max(1, static_cast<int>(std::ceil(margin_rad * f)));
+    impl_->bp.los_min_sky_fraction = 1.0;
+  }
   impl_->cam = camera::MakeCameraModel(options.sky.camera, &impl_->cam_error);
   if (impl_->cam) impl_->region = sky::ValidRegion::FromCamera(*impl_->cam);
   // Command-level names: otsu (the paper), local (Table 2 "Local"), ours (the sky module's best).
@@ -62,8 +73,8 @@ SkyGate::SkyGate(const EstimatorOptions& options) : impl_(std::make_unique<Impl>
 }
 SkyGate::~SkyGate() = default;
 
-void SkyGate::AddImage(OwnedImage image) {
-  images_.push_back(std::move(image));
+void SkyGate::AddImage(OwnedImage image, std::optional<BodyAttitude> at_image) {
+  images_.push_back(Stored{std::move(image), at_image});
   while (images_.size() > 4) images_.pop_front();
 }
 
@@ -84,27 +95,31 @@ SkyQuery SkyGate::Query(TimeNs t_ns, const std::optional<Attitude>& att) {
     q.status = "sky method '" + opt_.sky.method + "' unknown to the sky module: elevation mask";
     return q;
   }
-  const OwnedImage* best = nullptr;
+  const Stored* best_stored = nullptr;
   TimeNs best_dt = 0;
-  for (const OwnedImage& im : images_) {
-    const TimeNs dt = std::llabs(im.t_ns - t_ns);
-    if (!best || dt < best_dt) {
-      best = &im;
+  for (const Stored& st : images_) {
+    const TimeNs dt = std::llabs(st.image.t_ns - t_ns);
+    if (!best_stored || dt < best_dt) {
+      best_stored = &st;
       best_dt = dt;
     }
   }
+  const OwnedImage* best = best_stored ? &best_stored->image : nullptr;
   std::ostringstream os;
   bool reused = false;
   if (!best || NsToSec(best_dt) > opt_.sky.max_image_offset_s) {
     // Sky cameras run slower than GNSS (sim: 1 Hz vs 10 Hz). The latest image not newer than the
-    // epoch is reused, back-projected with the CURRENT attitude, for up to max_mask_reuse_s: the
-    // buildings' outline moves little in that time (about 1 m of travel per 0.1 s in a canyon).
-    const OwnedImage* latest = nullptr;
-    for (const OwnedImage& im : images_)
-      if (im.t_ns <= t_ns && (!latest || im.t_ns > latest->t_ns)) latest = &im;
-    if (latest && NsToSec(t_ns - latest->t_ns) <= opt_.sky.max_mask_reuse_s) {
-      best = latest;
-      best_dt = t_ns - latest->t_ns;
+    // epoch is reused for up to max_mask_reuse_s, back-projected with the attitude at the IMAGE's
+    // time (the mask is in that camera frame; the vehicle may turn 10-20 deg/s at a corner). What
+    // is left is the translation since the image (the buildings' outline moves little: ~1-2 m of
+    // travel in a second).
+    const Stored* latest = nullptr;
+    for (const Stored& st : images_)
+      if (st.image.t_ns <= t_ns && (!latest || st.image.t_ns > latest->image.t_ns)) latest = &st;
+    if (latest && NsToSec(t_ns - latest->image.t_ns) <= opt_.sky.max_mask_reuse_s) {
+      best_stored = latest;
+      best = &latest->image;
+      best_dt = t_ns - latest->image.t_ns;
       reused = true;
     } else {
       os << "no sky image within " << opt_.sky.max_image_offset_s << " s (nor one to reuse within "
@@ -139,14 +154,15 @@ SkyQuery SkyGate::Query(TimeNs t_ns, const std::optional<Attitude>& att) {
     mask_.height = impl_->seg.sky.height;
     mask_.data = impl_->seg.sky.data;
   }
+  const bool image_attitude = best_stored->at_image && best_stored->at_image->frame == att->frame;
   os << "mask " << (impl_->seg.ok() ? "ok" : mask_.reason) << " from " << NsToSec(best_dt) << " s away"
-     << (reused ? ", reused with the current attitude (" : " (")
+     << (reused ? ", reused" : "") << (image_attitude ? ", attitude at the image time (" : ", attitude at the epoch (")
      << sky::SegmentationMethodName(impl_->seg_opt.method) << ")";
   q.status = os.str();
   sky::SkyCameraPose pose;
   pose.anchor_ecef = att->anchor_ecef;
   pose.yaw_offset_rad = att->psi;
-  pose.q_w_b = att->q_w_b;
+  pose.q_w_b = image_attitude ? best_stored->at_image->q_w_b : att->q_w_b;
   pose.q_b_c = opt_.sky.q_b_sky;
   Impl* impl = impl_.get();
   q.classify = [impl, pose](const Eigen::Vector3d& sat_ecef, const Eigen::Vector3d& rcv_ecef, Eigen::Vector2d* px,

@@ -34,14 +34,16 @@ void Usage(FILE* out) {
   std::fprintf(out,
                "usage: skygvins run --dataset DIR --mode vio|gvins|skygvins-otsu|skygvins-local|skygvins-ours\n"
                "                    --out EST.tum [--timing FILE.csv] [--sats FILE.csv] [--gnss-outage T0 T1]\n"
-               "                    [--states FILE.csv] [--quiet]\n"
+               "                    [--states FILE.csv] [--set KEY=VALUE]... [--quiet]\n"
                "  Runs the estimator over a dataset folder (proto/dataset.md) as fast as possible.\n"
                "  Global modes write poses in ENU at the dataset anchor (no alignment needed); vio writes\n"
                "  its local world frame (evaluate with --align se3). --timing writes per-frame processing\n"
-               "  time; --sats writes per-epoch satellite verdicts (t_ns,sat,verdict,reason,used,el_deg);\n"
+               "  time; --sats writes per-epoch satellite verdicts (t_ns,sat,verdict,reason,used,el,az,pixel,...);\n"
                "  --gnss-outage drops GNSS epochs between T0 and T1 seconds after the start; --states writes\n"
                "  per pose the estimator state and the global position, velocity and sigma (ENU at the\n"
-               "  dataset anchor).\n");
+               "  dataset anchor). --set overrides one estimator option (ablations, e.g.\n"
+               "  --mode gvins --set gnss.fault_exclusion=true --set gnss.robust_loss=true); keys: see\n"
+               "  estimator/fusion/options.h SetOption.\n");
 }
 
 double Percentile(std::vector<double> v, double p) {
@@ -69,6 +71,7 @@ int Run(int argc, char** argv) {
   std::string dir, mode_text, out_path, timing_path, sats_path, states_path;
   bool quiet = false;
   double outage_t0 = -1.0, outage_t1 = -1.0;
+  std::vector<std::string> sets;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -96,6 +99,8 @@ int Run(int argc, char** argv) {
         std::fprintf(stderr, "skygvins run: --gnss-outage: expected T0 T1 seconds with 0 <= T0 < T1\n");
         return 2;
       }
+    } else if (a == "--set" && has_value) {
+      sets.push_back(argv[++i]);
     } else if (a == "--quiet") {
       quiet = true;
     } else {
@@ -115,6 +120,11 @@ int Run(int argc, char** argv) {
     std::fprintf(stderr, "skygvins run: --mode: %s\n", why.c_str());
     return 2;
   }
+  for (const std::string& kv : sets)
+    if (!fusion::SetOption(kv, &opt, &why)) {
+      std::fprintf(stderr, "skygvins run: --set: %s\n", why.c_str());
+      return 2;
+    }
   const auto wall0 = std::chrono::steady_clock::now();
   const double cpu0 = CpuSeconds();
   dataset::Dataset ds;
@@ -217,7 +227,7 @@ int Run(int argc, char** argv) {
       std::fprintf(stderr, "skygvins run: cannot write %s\n", sats_path.c_str());
       return 1;
     }
-    sats_out << "timestamp [ns],sat,verdict,reason,used,el_deg\n";
+    sats_out << "timestamp [ns],sat,verdict,reason,used,el_deg,az_deg,u_px,v_px,cn0_dbhz,sky_image_dt_s,detail\n";
   }
   // Per published pose: estimator state and the global position with its claimed uncertainty, in
   // ENU at the dataset anchor (outage / re-anchoring checks in bench/table3/outage.py).
@@ -324,10 +334,18 @@ int Run(int argc, char** argv) {
       const fusion::EstimatorSnapshot snap = est->Snapshot();
       if (snap.gnss_epoch_t_ns != last_sat_epoch) {
         last_sat_epoch = snap.gnss_epoch_t_ns;
-        for (const fusion::SatelliteRecord& r : snap.satellites)
+        // Sky image used for the verdicts relative to the epoch (s; empty without one).
+        const std::string image_dt =
+            snap.sky_image_t_ns ? std::to_string(skygvins::NsToSec(snap.gnss_epoch_t_ns - snap.sky_image_t_ns)) : "";
+        for (const fusion::SatelliteRecord& r : snap.satellites) {
+          std::string detail = r.verdict_reason;
+          std::replace(detail.begin(), detail.end(), ',', ';');
           sats_out << snap.gnss_epoch_t_ns << ',' << r.id.ToString() << ',' << fusion::SkyVerdictName(r.verdict) << ','
                    << fusion::SatReasonName(r.reason) << ',' << (r.used ? 1 : 0) << ','
-                   << r.el_rad * skygvins::kRadToDeg << '\n';
+                   << r.el_rad * skygvins::kRadToDeg << ',' << r.az_rad * skygvins::kRadToDeg << ','
+                   << (r.has_pixel ? r.pixel.x() : -1.0) << ',' << (r.has_pixel ? r.pixel.y() : -1.0) << ','
+                   << r.cn0_dbhz << ',' << image_dt << ',' << detail << '\n';
+        }
       }
     }
   }

@@ -109,7 +109,15 @@ TEST(GnssFrontEnd, FaultExclusionDropsA50mStep) {
   const SatId bad = clean.sats[2].sat;
   std::mt19937 rng(7);
   const gnss::ObsEpoch ep = MakeEpoch(f.store, TestEpoch() + 60.0, f.rx, 15.0, 0.3, &rng, {{bad, 50.0}});
-  const GnssEpochResult r = f.fe->Process(ep, ep.time.ToTimeNs(), std::nullopt, SkyQuery{});
+  // gvins reproduces GVINS, which has no fault detection: the faulty satellite stays in.
+  const GnssEpochResult plain = f.fe->Process(ep, ep.time.ToTimeNs(), std::nullopt, SkyQuery{});
+  ASSERT_TRUE(plain.has_fix) << plain.why_no_fix;
+  EXPECT_EQ(plain.fde_excluded, 0);
+  // Our chi-square / leave-one-out pass (skygvins default; here set explicitly on gvins).
+  f.opt.gnss.fault_exclusion = true;
+  GnssFrontEnd fe(f.opt);
+  for (const auto& e : MakeConstellation(TestEpoch())) ASSERT_TRUE(fe.AddEphemeris(e).ok());
+  const GnssEpochResult r = fe.Process(ep, ep.time.ToTimeNs(), std::nullopt, SkyQuery{});
   ASSERT_TRUE(r.has_fix) << r.why_no_fix;
   EXPECT_EQ(r.fde_excluded, 1);
   for (const SatelliteRecord& s : r.sats) {

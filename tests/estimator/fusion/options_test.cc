@@ -67,5 +67,51 @@ TEST(ParseMode, AcceptsCommandModes) {
   EXPECT_FALSE(ParseMode("", &o, &why));
 }
 
+TEST(ModeDefaults, GvinsHasNeitherOfOurAdditionsSkyGvinsHasBoth) {
+  EstimatorOptions o;
+  o.mode = EstimatorMode::kGvins;
+  EstimatorOptions r = ResolveModeDefaults(o);
+  EXPECT_EQ(r.gnss.fault_exclusion, std::optional<bool>(false));
+  EXPECT_EQ(r.gnss.robust_loss, std::optional<bool>(false));
+  o.mode = EstimatorMode::kSkyGvins;
+  r = ResolveModeDefaults(o);
+  EXPECT_EQ(r.gnss.fault_exclusion, std::optional<bool>(true));
+  EXPECT_EQ(r.gnss.robust_loss, std::optional<bool>(true));
+  // An explicit setting (ablation) wins over the mode's default.
+  o.mode = EstimatorMode::kGvins;
+  o.gnss.robust_loss = true;
+  EXPECT_EQ(ResolveModeDefaults(o).gnss.robust_loss, std::optional<bool>(true));
+  EXPECT_EQ(ResolveModeDefaults(o).gnss.fault_exclusion, std::optional<bool>(false));
+}
+
+TEST(SetOption, SetsKnownKeysAndNamesBadOnes) {
+  EstimatorOptions o;
+  std::string why;
+  ASSERT_TRUE(SetOption("gnss.fault_exclusion=true", &o, &why)) << why;
+  EXPECT_EQ(o.gnss.fault_exclusion, std::optional<bool>(true));
+  ASSERT_TRUE(SetOption("gnss.robust_loss=0", &o, &why)) << why;
+  EXPECT_EQ(o.gnss.robust_loss, std::optional<bool>(false));
+  ASSERT_TRUE(SetOption("gnss.robust_loss=default", &o, &why)) << why;
+  EXPECT_FALSE(o.gnss.robust_loss.has_value());
+  ASSERT_TRUE(SetOption("gnss.elevation_mask_deg=30", &o, &why)) << why;
+  EXPECT_EQ(o.gnss.elevation_mask_deg, 30.0);
+  ASSERT_TRUE(SetOption("sky.neighbourhood_radius_px=6", &o, &why)) << why;
+  EXPECT_EQ(o.sky.neighbourhood_radius_px, 6);
+  EXPECT_FALSE(SetOption("gnss.robust_loss=maybe", &o, &why));
+  EXPECT_NE(why.find("gnss.robust_loss"), std::string::npos) << why;
+  EXPECT_FALSE(SetOption("sky.neighbourhood_radius_px=2.5", &o, &why));
+  EXPECT_NE(why.find("sky.neighbourhood_radius_px"), std::string::npos) << why;
+  EXPECT_FALSE(SetOption("gnss.elevation_mask_deg=abc", &o, &why));
+  EXPECT_NE(why.find("gnss.elevation_mask_deg"), std::string::npos) << why;
+  EXPECT_FALSE(SetOption("gnss.no_such_key=1", &o, &why));
+  EXPECT_NE(why.find("gnss.no_such_key"), std::string::npos) << why;
+  EXPECT_FALSE(SetOption("novalue", &o, &why));
+  EXPECT_NE(why.find("key=value"), std::string::npos) << why;
+  // Ranges stay Validate()'s job.
+  ASSERT_TRUE(SetOption("sky.los_min_sky_fraction=1.5", &o, &why));
+  EXPECT_FALSE(o.Validate(&why));
+  EXPECT_NE(why.find("sky.los_min_sky_fraction"), std::string::npos) << why;
+}
+
 }  // namespace
 }  // namespace skygvins::fusion

@@ -70,7 +70,7 @@ TEST(SkyGate, NoImageNearTheEpochFallsBack) {
   SkyQuery q = gate.Query(t - SecToNs(o.sky.max_image_offset_s) - 1, SkyGate::Attitude{});
   EXPECT_FALSE(q.classify);
   EXPECT_NE(q.status.find("no sky image within"), std::string::npos) << q.status;
-  // An earlier one is reused (current attitude) up to max_mask_reuse_s, not beyond.
+  // An earlier one is reused up to max_mask_reuse_s, not beyond.
   q = gate.Query(t + SecToNs(o.sky.max_mask_reuse_s) + 1, SkyGate::Attitude{});
   EXPECT_FALSE(q.classify);
   EXPECT_NE(q.status.find("no sky image within"), std::string::npos) << q.status;
@@ -104,6 +104,68 @@ TEST(SkyGate, BlackImageIsFlaggedAndGivesUnknown) {
   EXPECT_EQ(q.classify(SatAt(rcv, 180.0, 40.0), rcv, &px, &has_px, &why), SkyVerdict::kUnknown) << why;
   EXPECT_FALSE(gate.last_mask().valid);
   EXPECT_NE(gate.last_mask().reason.find("BLACK"), std::string::npos) << gate.last_mask().reason;
+}
+
+// The vehicle turned 180 deg between the image and the epoch: the mask is in the camera frame of
+// the image's instant, so the verdict must follow the attitude recorded with the image.
+TEST(SkyGate, ReusedMaskUsesTheAttitudeAtTheImageTime) {
+  EstimatorOptions o;
+  SkyGate gate(o);
+  const TimeNs t = 1'000'000'000'000;
+  const Eigen::Quaterniond at_image = Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond now(Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitZ()));
+  gate.AddImage(HalfSky(t, o.sky.camera.width, o.sky.camera.height, o.sky.camera.cy),
+                SkyGate::BodyAttitude{at_image, 1});
+  const Eigen::Vector3d rcv = testing::TestReceiverEcef();
+  Eigen::Vector2d px;
+  bool has_px = false;
+  std::string why;
+  const TimeNs t_epoch = t + SecToNs(0.5 * (o.sky.max_image_offset_s + o.sky.max_mask_reuse_s));
+  // Same world frame: the image's attitude (sky to the south) decides, not the epoch's.
+  SkyQuery q = gate.Query(t_epoch, SkyGate::Attitude{rcv, 0.0, now, 1});
+  ASSERT_TRUE(q.classify) << q.status;
+  EXPECT_NE(q.status.find("attitude at the image time"), std::string::npos) << q.status;
+  EXPECT_EQ(q.classify(SatAt(rcv, 180.0, 40.0), rcv, &px, &has_px, &why), SkyVerdict::kLos) << why;
+  EXPECT_EQ(q.classify(SatAt(rcv, 0.0, 40.0), rcv, &px, &has_px, &why), SkyVerdict::kNlos) << why;
+  // Another world frame (e.g. after a VIO reset): the recorded attitude is not comparable, the
+  // epoch's is used and the verdicts turn around with it.
+  q = gate.Query(t_epoch, SkyGate::Attitude{rcv, 0.0, now, 2});
+  ASSERT_TRUE(q.classify) << q.status;
+  EXPECT_NE(q.status.find("attitude at the epoch"), std::string::npos) << q.status;
+  EXPECT_EQ(q.classify(SatAt(rcv, 180.0, 40.0), rcv, &px, &has_px, &why), SkyVerdict::kNlos) << why;
+}
+
+// A satellite 3 px inside the sky next to a roof edge is within the attitude margin (default
+// 3 x 0.15 deg -> 5 px): NLOS. The sky module's plain test (margin off) calls it LOS; one 20 px
+// inside the sky is LOS either way.
+TEST(SkyGate, AttitudeMarginRejectsSatellitesGrazingAnEdge) {
+  const Eigen::Vector3d rcv = testing::TestReceiverEcef();
+  const TimeNs t = 1'000'000'000'000;
+  auto verdict = [&](const EstimatorOptions& o, double px_inside_sky, double* v_px) {
+    SkyGate gate(o);
+    gate.AddImage(HalfSky(t, o.sky.camera.width, o.sky.camera.height, o.sky.camera.cy));
+    SkyQuery q = gate.Query(t, SkyGate::Attitude{rcv, 0.0, Eigen::Quaterniond::Identity()});
+    EXPECT_TRUE(q.classify) << q.status;
+    // East at 40 deg elevation projects onto the edge row (v = cy); turning towards the south
+    // moves it into the sky by ~ radius * angle, radius ~ 470 px at 50 deg off the axis.
+    const double az_deg = 90.0 + px_inside_sky / 470.0 * kRadToDeg;
+    Eigen::Vector2d px;
+    bool has_px = false;
+    std::string why;
+    const SkyVerdict v = q.classify(SatAt(rcv, az_deg, 40.0), rcv, &px, &has_px, &why);
+    *v_px = px.y();
+    return v;
+  };
+  EstimatorOptions margin;
+  ASSERT_GT(margin.sky.attitude_sigma_deg * margin.sky.margin_sigmas, 0.0);
+  EstimatorOptions plain;
+  plain.sky.attitude_sigma_deg = 0.0;
+  double v = 0.0;
+  EXPECT_EQ(verdict(margin, 3.0, &v), SkyVerdict::kNlos);
+  EXPECT_GT(margin.sky.camera.cy - v, 1.5);  // really inside the sky
+  EXPECT_LT(margin.sky.camera.cy - v, 4.5);
+  EXPECT_EQ(verdict(plain, 3.0, &v), SkyVerdict::kLos);
+  EXPECT_EQ(verdict(margin, 20.0, &v), SkyVerdict::kLos);
 }
 
 }  // namespace
