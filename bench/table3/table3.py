@@ -160,13 +160,17 @@ def main():
             if rc != 0:
                 print(f"{sc}: simulation failed:\n{out}", file=sys.stderr)
                 return 1
-        jobs = [pool.submit(run_one, sc, mode) for sc in scenarios for mode in modes]
-        for j in jobs:
+        # Mode-major, in the order given: the first modes of every scenario finish first.
+        jobs = [pool.submit(run_one, sc, mode) for mode in modes for sc in scenarios]
+        for j in concurrent.futures.as_completed(jobs):
             sc, mode, v, sp, st = j.result()
             ate[(sc, mode)] = v
             speed[(sc, mode)] = sp
             if st is not None:
                 nlos[(sc, mode)] = st
+            # Progress (long runs): one line per finished run.
+            print(f"done {sc} {mode}: ATE {v if v is None else round(v, 3)} m, {sp}x real time"
+                  + (f", NLOS precision {st[0]:.2f} recall {st[1]:.2f}" if st else ""), flush=True)
 
     def fmt(v):
         return "   -   " if v is None else f"{v:7.2f}"

@@ -19,7 +19,10 @@ enum class EstimatorMode : uint8_t { kVio = 0, kGvins, kSkyGvins };
 const char* EstimatorModeName(EstimatorMode m);  // "vio", "gvins", "skygvins"
 
 struct GnssOptions {
-  double elevation_mask_deg = 15.0;        // used in gvins mode and as the UNKNOWN fallback
+  // Used in gvins mode and as the UNKNOWN fallback. GVINS' shipped configs use 30 deg
+  // (gnss_elevation_thres); on the simulated canyons 15 deg is the stronger baseline (seed 1,
+  // 360 s, gvins ATE: street01 0.96 m at 15 vs 1.06 m at 30, street02 0.82 vs 0.82).
+  double elevation_mask_deg = 15.0;
   double los_elevation_mask_deg = 5.0;     // satellites the sky mask calls LOS still need this
   double default_code_std_m = 1.0;         // when the receiver reports no code std (RINEX)
   double default_doppler_std_hz = 0.2;     // when the receiver reports no Doppler std and no C/N0
@@ -70,15 +73,15 @@ struct SkyOptions {
   // given when attitude_sigma_deg = 0.
   int neighbourhood_radius_px = 3;
   double los_min_sky_fraction = 0.5;
-  // Pixel margin from the attitude uncertainty: a satellite is LOS only if every pixel within
-  // r = ceil(margin_sigmas * attitude_sigma * f) of its projection is sky (f: the sky camera's
-  // focal length in px/rad, the fisheye's angular scale; a rotation error moves a projection by
-  // at most ~f * angle); otherwise NLOS, as the paper rejects satellites on non-sky pixels. A
-  // satellite grazing a roof edge within the pose error is not trusted. 0.15 deg: the attitude
-  // error of the converged VIO in ENU on the simulated street01 (tilt 0.04 deg, yaw 0.1-0.4 deg at
-  // ~400 px from the centre); 3 sigma of it is 4.3 px at f = 543 (the back-projection error
-  // measured there after convergence: p99 4.4 px) -> r = 5 px.
-  double attitude_sigma_deg = 0.15;
+  // Optional pixel margin from the attitude uncertainty (0 = off, the default): a satellite is
+  // LOS only if every pixel within r = ceil(margin_sigmas * attitude_sigma * f) of its projection
+  // is sky (f: the sky camera's focal length in px/rad; a rotation error moves a projection by at
+  // most ~f * angle), otherwise NLOS. 0.15 deg x 3 is the converged VIO's attitude error on the
+  // simulated street01 (back-projection error p99 4.4 px) -> r = 5 px. Measured (seed 1, 360 s):
+  // NLOS recall 0.90 -> 0.95 but 4x more LOS rejected, and ATE 0.87 -> 1.62 m (street01),
+  // 0.66 -> 1.26 m (street02): the satellites grazing roof edges along the street are the ones
+  // that hold the height, so it stays off (bench/table3/README.md).
+  double attitude_sigma_deg = 0.0;
   double margin_sigmas = 3.0;
   camera::CameraParams camera = camera::ReferenceSkyFisheye();  // sky camera intrinsics
   // Rotation of the sky camera in the body (IMU) frame; default: optical axis up (camera z = body z).

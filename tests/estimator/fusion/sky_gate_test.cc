@@ -135,9 +135,9 @@ TEST(SkyGate, ReusedMaskUsesTheAttitudeAtTheImageTime) {
   EXPECT_EQ(q.classify(SatAt(rcv, 180.0, 40.0), rcv, &px, &has_px, &why), SkyVerdict::kNlos) << why;
 }
 
-// A satellite 3 px inside the sky next to a roof edge is within the attitude margin (default
-// 3 x 0.15 deg -> 5 px): NLOS. The sky module's plain test (margin off) calls it LOS; one 20 px
-// inside the sky is LOS either way.
+// A satellite 3 px inside the sky next to a roof edge is within an attitude margin of
+// 3 x 0.15 deg (5 px): NLOS. The sky module's plain test (margin off, the default) calls it LOS;
+// one 20 px inside the sky is LOS either way.
 TEST(SkyGate, AttitudeMarginRejectsSatellitesGrazingAnEdge) {
   const Eigen::Vector3d rcv = testing::TestReceiverEcef();
   const TimeNs t = 1'000'000'000'000;
@@ -157,9 +157,10 @@ TEST(SkyGate, AttitudeMarginRejectsSatellitesGrazingAnEdge) {
     return v;
   };
   EstimatorOptions margin;
-  ASSERT_GT(margin.sky.attitude_sigma_deg * margin.sky.margin_sigmas, 0.0);
+  margin.sky.attitude_sigma_deg = 0.15;
+  margin.sky.margin_sigmas = 3.0;
   EstimatorOptions plain;
-  plain.sky.attitude_sigma_deg = 0.0;
+  ASSERT_EQ(plain.sky.attitude_sigma_deg, 0.0);
   double v = 0.0;
   EXPECT_EQ(verdict(margin, 3.0, &v), SkyVerdict::kNlos);
   EXPECT_GT(margin.sky.camera.cy - v, 1.5);  // really inside the sky
