@@ -19,7 +19,10 @@ enum class EstimatorMode : uint8_t { kVio = 0, kGvins, kSkyGvins };
 const char* EstimatorModeName(EstimatorMode m);  // "vio", "gvins", "skygvins"
 
 struct GnssOptions {
-  double elevation_mask_deg = 15.0;        // used in gvins mode and as the UNKNOWN fallback
+  // Used in gvins mode and as the UNKNOWN fallback. GVINS' shipped configs use 30 deg
+  // (gnss_elevation_thres); on the simulated canyons 15 deg is the stronger baseline (seed 1,
+  // 360 s, gvins ATE: street01 0.96 m at 15 vs 1.06 m at 30, street02 0.82 vs 0.82).
+  double elevation_mask_deg = 15.0;
   double los_elevation_mask_deg = 5.0;     // satellites the sky mask calls LOS still need this
   double default_code_std_m = 1.0;         // when the receiver reports no code std (RINEX)
   double default_doppler_std_hz = 0.2;     // when the receiver reports no Doppler std and no C/N0
@@ -45,12 +48,18 @@ struct GnssOptions {
   int min_satellites = 5;                  // below: GNSS factors skipped (GEOMETRY)
   double max_gdop = 30.0;                  // RTKLIB pntpos
   double chi2_alpha = 0.001;               // fault detection significance (RTKLIB)
-  bool fault_exclusion = true;             // chi-square + leave-one-out after the sky mask
+  // Our additions to GVINS, which has neither (GVINS estimator: GNSS factors without a loss
+  // function, SPP without fault detection; ALGORITHMS.md): a chi-square + leave-one-out fault
+  // exclusion pass after the sky mask, and a Huber loss on the window's GNSS factors.
+  // Unset: the mode's default, off in gvins (the paper's baseline) and on in skygvins; set them
+  // to run an ablation (e.g. gvins with both: what our additions give without the sky mask).
+  std::optional<bool> fault_exclusion;
+  std::optional<bool> robust_loss;
+  double huber_whitened = 2.0;             // Huber threshold, sigmas of the whitened residual
   double stale_after_s = 3.0;              // GNSS considered absent after this gap (sensor time)
   // After the three-step GNSS-VI initialization, put pseudorange/Doppler/clock factors into the
   // VIO window (tight coupling, GVINS). false: keep aligning the VIO trajectory loosely.
   bool tight_coupling = true;
-  double huber_pr_m = 5.0;                 // robust loss scale on pseudorange residuals (whitened units x sigma)
 };
 
 struct SkyOptions {
@@ -59,6 +68,21 @@ struct SkyOptions {
   // Else the latest earlier image is reused with the current attitude if at most this old (a
   // 1 Hz sky camera then gates every 10 Hz GNSS epoch; must be >= max_image_offset_s).
   double max_mask_reuse_s = 1.0;
+  // Back-projection test (sky module): a satellite is LOS if at least los_min_sky_fraction of
+  // the (2r+1)^2 pixels around its projection are sky, r = neighbourhood_radius_px. Used as
+  // given when attitude_sigma_deg = 0.
+  int neighbourhood_radius_px = 3;
+  double los_min_sky_fraction = 0.5;
+  // Optional pixel margin from the attitude uncertainty (0 = off, the default): a satellite is
+  // LOS only if every pixel within r = ceil(margin_sigmas * attitude_sigma * f) of its projection
+  // is sky (f: the sky camera's focal length in px/rad; a rotation error moves a projection by at
+  // most ~f * angle), otherwise NLOS. 0.15 deg x 3 is the converged VIO's attitude error on the
+  // simulated street01 (back-projection error p99 4.4 px) -> r = 5 px. Measured (seed 1, 360 s):
+  // NLOS recall 0.90 -> 0.95 but 4x more LOS rejected, and ATE 0.87 -> 1.62 m (street01),
+  // 0.66 -> 1.26 m (street02): the satellites grazing roof edges along the street are the ones
+  // that hold the height, so it stays off (bench/table3/README.md).
+  double attitude_sigma_deg = 0.0;
+  double margin_sigmas = 3.0;
   camera::CameraParams camera = camera::ReferenceSkyFisheye();  // sky camera intrinsics
   // Rotation of the sky camera in the body (IMU) frame; default: optical axis up (camera z = body z).
   Eigen::Quaterniond q_b_sky = Eigen::Quaterniond::Identity();
@@ -100,5 +124,16 @@ struct EstimatorOptions {
 
 // Parses "vio", "gvins", "skygvins" and the command's "skygvins-<method>" (sets sky.method).
 bool ParseMode(std::string_view text, EstimatorOptions* options, std::string* why);
+
+// The mode's defaults for every unset option (fault_exclusion, robust_loss): what the estimator runs.
+EstimatorOptions ResolveModeDefaults(EstimatorOptions options);
+
+// Sets one option from "key=value" (ablations and experiments from the command line). Keys:
+// gnss.fault_exclusion, gnss.robust_loss (true/false/1/0/default), gnss.huber_whitened,
+// gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px,
+// sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_mask_reuse_s,
+// sky.max_image_offset_s.
+// Unknown keys and bad values fail with *why naming the key; Validate() still checks ranges.
+bool SetOption(std::string_view key_value, EstimatorOptions* options, std::string* why);
 
 }  // namespace skygvins::fusion
