@@ -35,9 +35,12 @@ struct RunResult {
 };
 
 // Feeds `seconds` of the synthetic scene (200 Hz IMU, 10 Hz tracks) into a fresh estimator.
-RunResult RunScene(double seconds, const Eigen::Vector3d& bg, double pixel_sigma, unsigned seed) {
+// `corrupt_after` > 0: from that time on every feature gets a random pixel position (tracks that
+// no longer fit any motion), as a front end that has lost its tracking would produce.
+RunResult RunScene(double seconds, const Eigen::Vector3d& bg, double pixel_sigma, unsigned seed,
+                   const VioOptions& options = SceneOptions(), double corrupt_after = -1.0) {
   const SyntheticScene scene(seed);
-  VioEstimator vio(SceneOptions(), SceneCamera());
+  VioEstimator vio(options, SceneCamera());
   std::mt19937 rng(seed);
   RunResult out;
   const double imu_rate = 200.0, cam_rate = 10.0;
@@ -46,7 +49,16 @@ RunResult RunScene(double seconds, const Eigen::Vector3d& bg, double pixel_sigma
     const double t = 0.5 + k / imu_rate;
     EXPECT_TRUE(vio.AddImu(scene.Imu(t, Eigen::Vector3d::Zero(), bg)).ok());
     if (k % static_cast<int>(imu_rate / cam_rate) == 0) {
-      EXPECT_TRUE(vio.AddFeatureFrame(scene.Frame(t, pixel_sigma, &rng)).ok());
+      FeatureFrame frame = scene.Frame(t, pixel_sigma, &rng);
+      if (corrupt_after > 0 && t > corrupt_after) {
+        std::uniform_real_distribution<double> uu(0.0, SyntheticScene::Camera().width() - 1.0);
+        std::uniform_real_distribution<double> uv(0.0, SyntheticScene::Camera().height() - 1.0);
+        for (auto& o : frame.features) {
+          o.u = uu(rng);
+          o.v = uv(rng);
+        }
+      }
+      EXPECT_TRUE(vio.AddFeatureFrame(frame).ok());
       if (vio.State() == VioState::kTracking) {
         const auto s = vio.NewestState();
         if (!out.initialized) {
@@ -176,6 +188,39 @@ TEST(VioEstimator, TracksSyntheticSceneWithinHalfPercentOfDistance) {
   const AteResult se3 = AlignedAte(r.est, r.ref, false);
   EXPECT_GT(se3.path_length, 150.0);
   EXPECT_LT(se3.rmse, 0.005 * se3.path_length) << "ATE " << se3.rmse << " m over " << se3.path_length << " m";
+}
+
+TEST(VioEstimator, InitializationRejectsImplausibleAlignmentWithReason) {
+  // The scene moves at 5 m/s: a 1 m/s plausibility bound must refuse every alignment, and say why.
+  VioOptions o = SceneOptions();
+  o.init_max_speed = 1.0;
+  RunResult r = RunScene(4.0, Eigen::Vector3d::Zero(), 0.0, 11, o);
+  EXPECT_FALSE(r.initialized);
+  ASSERT_FALSE(r.health.reasons.empty());
+  EXPECT_NE(r.health.reasons[0].find("implausible speed"), std::string::npos) << r.health.reasons[0];
+  // A scale-uncertainty bound no alignment can meet: refused with the scale and its sigma.
+  o = SceneOptions();
+  o.init_max_scale_rel_sigma = 1e-9;
+  r = RunScene(4.0, Eigen::Vector3d::Zero(), 0.5, 11, o);
+  EXPECT_FALSE(r.initialized);
+  ASSERT_FALSE(r.health.reasons.empty());
+  EXPECT_NE(r.health.reasons[0].find("poorly observed"), std::string::npos) << r.health.reasons[0];
+  // With the default bounds the same data initializes.
+  EXPECT_TRUE(RunScene(4.0, Eigen::Vector3d::Zero(), 0.5, 11).initialized);
+}
+
+TEST(VioEstimator, DetectsAWindowThatHasSwitchedItsVisionOffAndResets) {
+  // Tracks turn to noise at 6 s: the solver would go on IMU-only (every reprojection residual is
+  // down-weighted by the robust loss). The failure check must notice within about a second and
+  // report a reset naming the visual factors; a clean run of the same scene has none.
+  const RunResult clean = RunScene(8.0, Eigen::Vector3d::Zero(), 0.5, 5);
+  ASSERT_TRUE(clean.initialized);
+  EXPECT_EQ(clean.health.num_resets, 0) << clean.health.last_reset_reason;
+  EXPECT_GT(clean.health.visual_inlier_ratio, 0.9);
+  const RunResult bad = RunScene(8.0, Eigen::Vector3d::Zero(), 0.5, 5, SceneOptions(), 6.0);
+  ASSERT_TRUE(bad.initialized);
+  EXPECT_GE(bad.health.num_resets, 1);
+  EXPECT_NE(bad.health.last_reset_reason.find("visual factors"), std::string::npos) << bad.health.last_reset_reason;
 }
 
 }  // namespace
