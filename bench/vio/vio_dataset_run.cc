@@ -78,7 +78,8 @@ bool ApplyOverride(const std::string& kv, vio::VioOptions* o, std::string* error
       {"reprojection_sigma_px", &o->reprojection_sigma_px}, {"cauchy_scale", &o->cauchy_scale},
       {"max_solver_time_s", &o->max_solver_time_s}, {"acc_n", &o->imu.acc_n}, {"gyr_n", &o->imu.gyr_n},
       {"acc_w", &o->imu.acc_w}, {"gyr_w", &o->imu.gyr_w}, {"init_acc_bias_sigma", &o->init_acc_bias_sigma},
-      {"init_max_scale_rel_sigma", &o->init_max_scale_rel_sigma}, {"init_max_speed", &o->init_max_speed}};
+      {"init_max_scale_rel_sigma", &o->init_max_scale_rel_sigma}, {"init_max_speed", &o->init_max_speed},
+      {"init_keyframe_parallax_px", &o->init_keyframe_parallax_px}};
   const std::map<std::string, int*> ints = {{"window_size", &o->window_size},
                                             {"keyframe_min_tracks", &o->keyframe_min_tracks},
                                             {"max_iterations", &o->max_iterations}};
@@ -149,7 +150,11 @@ RunReport RunVio(const dataset::Dataset& data, const RunConfig& config) {
       est.AddFeatureFrame(fit->second);
       ++fit;
       if (est.State() == vio::VioState::kTracking) {
-        if (rep.init_time_s < 0) rep.init_time_s = NsToSec(s.t_ns - t0);
+        if (rep.init_time_s < 0) {
+          rep.init_time_s = NsToSec(s.t_ns - t0);
+          const auto w = est.WindowStates();
+          if (!w.empty()) rep.init_window_s = NsToSec(est.NewestState()->t_ns - w.front().t_ns);
+        }
         const auto st = est.NewestState();
         rep.trajectory.push_back({st->t_ns, st->p_w_b, st->q_w_b});
         rep.states.push_back(*st);

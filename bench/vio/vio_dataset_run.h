@@ -29,6 +29,7 @@ struct RunReport {
   double ate_se3 = 0.0, ate_sim3 = 0.0, sim3_scale = 1.0, path_length = 0.0;
   int matched = 0;
   double init_time_s = -1.0;   // data time at which tracking started
+  double init_window_s = 0.0;  // time spanned by the window that initialized
 };
 
 // Options from dataset.yaml (extrinsics, IMU noise, gravity) on top of the defaults.

@@ -71,28 +71,34 @@ int main(int argc, char** argv) {
   if (!timing_path.empty()) {
     std::ofstream t(timing_path);
     t << "t_ns,build_ms,solve_ms,marginalize_ms,total_ms,solve_cpu_ms,total_cpu_ms,iterations,usable,features,"
-         "visual_inlier_ratio\n";
+         "visual_inlier_ratio,prior_gauge_leak\n";
     for (const auto& s : rep.timings)
       t << s.t_ns << ',' << s.build_ms << ',' << s.solve_ms << ',' << s.marginalize_ms << ',' << s.total_ms << ','
         << s.solve_cpu_ms << ',' << s.total_cpu_ms << ',' << s.iterations << ',' << s.usable << ','
-        << s.num_features << ',' << s.visual_inlier_ratio << '\n';
+        << s.num_features << ',' << s.visual_inlier_ratio << ',' << s.prior_gauge_leak << '\n';
   }
-  std::vector<double> solve, total, solve_cpu, total_cpu;
+  std::vector<double> solve, total, solve_cpu, total_cpu, inlier, leak;
   for (const auto& s : rep.timings) {
+    inlier.push_back(-s.visual_inlier_ratio);
+    leak.push_back(s.prior_gauge_leak);
     solve.push_back(s.solve_ms);
     total.push_back(s.total_ms);
     solve_cpu.push_back(s.solve_cpu_ms);
     total_cpu.push_back(s.total_cpu_ms);
   }
   double m, p, x;
-  std::printf("dataset %s: %.1f s of data, %zu solves, init at %.2f s\n", dir.c_str(), rep.data_seconds,
-              rep.timings.size(), rep.init_time_s);
+  std::printf("dataset %s: %.1f s of data, %zu solves, init at %.2f s (window of %.2f s)\n", dir.c_str(),
+              rep.data_seconds, rep.timings.size(), rep.init_time_s, rep.init_window_s);
   std::printf("ATE se3 %.3f m, sim3 %.3f m (scale %.4f), path %.1f m -> se3 %.3f %% of distance (%d poses)\n",
               rep.ate_se3, rep.ate_sim3, rep.sim3_scale, rep.path_length,
               rep.path_length > 0 ? 100.0 * rep.ate_se3 / rep.path_length : 0.0, rep.matched);
   std::printf("resets %d%s%s, unusable solves %d, state %s\n", rep.health.num_resets,
               rep.health.num_resets ? ": " : "", rep.health.last_reset_reason.c_str(), rep.health.unusable_solves,
               vio::ToString(rep.health.state));
+  vio_bench::Percentiles(inlier, &m, &p, &x);
+  std::printf("visual inliers (3 sigma): median %.3f p1 %.3f min %.3f\n", -m, -p, -x);
+  vio_bench::Percentiles(leak, &m, &p, &x);
+  std::printf("prior gauge leak |H U|/|H|: median %.2e p99 %.2e max %.2e\n", m, p, x);
   vio_bench::Percentiles(solve, &m, &p, &x);
   std::printf("solve wall ms: median %.2f p99 %.2f max %.2f\n", m, p, x);
   vio_bench::Percentiles(solve_cpu, &m, &p, &x);

@@ -121,19 +121,23 @@ void Preintegration::Append(const Preintegration& other) {
   for (const Sample& s : other.dts_) Push(s.dt, s.acc, s.gyr);
 }
 
+void Preintegration::Corrected(const Eigen::Vector3d& ba, const Eigen::Vector3d& bg, Eigen::Vector3d* dp,
+                               Eigen::Quaterniond* dq, Eigen::Vector3d* dv) const {
+  const Eigen::Vector3d dba = ba - ba_;
+  const Eigen::Vector3d dbg = bg - bg_;
+  *dq = (delta_q_ * QuatExp(jacobian_.block<3, 3>(kR, kBg) * dbg)).normalized();
+  *dv = delta_v_ + jacobian_.block<3, 3>(kV, kBa) * dba + jacobian_.block<3, 3>(kV, kBg) * dbg;
+  *dp = delta_p_ + jacobian_.block<3, 3>(kP, kBa) * dba + jacobian_.block<3, 3>(kP, kBg) * dbg;
+}
+
 Preintegration::Vec15 Preintegration::Evaluate(
     const Eigen::Vector3d& p_i, const Eigen::Quaterniond& q_i, const Eigen::Vector3d& v_i,
     const Eigen::Vector3d& ba_i, const Eigen::Vector3d& bg_i, const Eigen::Vector3d& p_j,
     const Eigen::Quaterniond& q_j, const Eigen::Vector3d& v_j, const Eigen::Vector3d& ba_j,
     const Eigen::Vector3d& bg_j) const {
-  const Eigen::Vector3d dba = ba_i - ba_;
-  const Eigen::Vector3d dbg = bg_i - bg_;
-  const Eigen::Quaterniond dq =
-      (delta_q_ * QuatExp(jacobian_.block<3, 3>(kR, kBg) * dbg)).normalized();
-  const Eigen::Vector3d dv =
-      delta_v_ + jacobian_.block<3, 3>(kV, kBa) * dba + jacobian_.block<3, 3>(kV, kBg) * dbg;
-  const Eigen::Vector3d dp =
-      delta_p_ + jacobian_.block<3, 3>(kP, kBa) * dba + jacobian_.block<3, 3>(kP, kBg) * dbg;
+  Eigen::Vector3d dp, dv;
+  Eigen::Quaterniond dq;
+  Corrected(ba_i, bg_i, &dp, &dq, &dv);
   const Eigen::Vector3d G(0.0, 0.0, noise_.gravity);
   const double T = sum_dt_;
   const Eigen::Matrix3d Rit = q_i.toRotationMatrix().transpose();
@@ -152,14 +156,9 @@ void Preintegration::Predict(const Eigen::Vector3d& p_i, const Eigen::Quaternion
                              const Eigen::Vector3d& v_i, const Eigen::Vector3d& ba_i,
                              const Eigen::Vector3d& bg_i, Eigen::Vector3d* p_j,
                              Eigen::Quaterniond* q_j, Eigen::Vector3d* v_j) const {
-  const Eigen::Vector3d dba = ba_i - ba_;
-  const Eigen::Vector3d dbg = bg_i - bg_;
-  const Eigen::Quaterniond dq =
-      (delta_q_ * QuatExp(jacobian_.block<3, 3>(kR, kBg) * dbg)).normalized();
-  const Eigen::Vector3d dv =
-      delta_v_ + jacobian_.block<3, 3>(kV, kBa) * dba + jacobian_.block<3, 3>(kV, kBg) * dbg;
-  const Eigen::Vector3d dp =
-      delta_p_ + jacobian_.block<3, 3>(kP, kBa) * dba + jacobian_.block<3, 3>(kP, kBg) * dbg;
+  Eigen::Vector3d dp, dv;
+  Eigen::Quaterniond dq;
+  Corrected(ba_i, bg_i, &dp, &dq, &dv);
   const Eigen::Vector3d G(0.0, 0.0, noise_.gravity);
   const double T = sum_dt_;
   *p_j = p_i + v_i * T - 0.5 * G * T * T + q_i * dp;

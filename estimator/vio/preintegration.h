@@ -60,6 +60,9 @@ class Preintegration {
 
  private:
   void Step(double dt, const Eigen::Vector3d& acc1, const Eigen::Vector3d& gyr1);
+  // Δp, Δq, Δv corrected to first order for biases (ba, bg) instead of the linearization ones.
+  void Corrected(const Eigen::Vector3d& ba, const Eigen::Vector3d& bg, Eigen::Vector3d* dp,
+                 Eigen::Quaterniond* dq, Eigen::Vector3d* dv) const;
 
   ImuNoise noise_;
   Eigen::Vector3d acc0_first_, gyr0_first_;

@@ -274,7 +274,9 @@ void VioEstimator::Impl::ProcessFrame(const Frame& f) {
   t_[k] = f.t;
   double parallax = 0;
   int tracked = 0;
-  const bool keyframe = fm_.AddFrame(k, f.pts, opt_.keyframe_parallax_px / opt_.focal_for_info,
+  const double kf_parallax_px = !initialized_ && opt_.init_keyframe_parallax_px > 0.0
+                                    ? opt_.init_keyframe_parallax_px : opt_.keyframe_parallax_px;
+  const bool keyframe = fm_.AddFrame(k, f.pts, kf_parallax_px / opt_.focal_for_info,
                                      opt_.keyframe_min_tracks, &parallax, &tracked);
   last_tracked_count_ = static_cast<int>(f.pts.size());
   health_.tracked_features = static_cast<int>(f.pts.size());
@@ -320,6 +322,7 @@ void VioEstimator::Impl::ProcessFrame(const Frame& f) {
   Slide(kind);
   fm_.RemoveNegativeDepth();
   ReintegrateIfBiasMoved();
+  timing.prior_gauge_leak = health_.prior_gauge_leak;
   timing.marginalize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_marg).count();
   if (opt_.compute_covariance) ComputeNewestCovariance();
   UpdateLatest();

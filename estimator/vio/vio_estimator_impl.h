@@ -56,6 +56,7 @@ class VioEstimator::Impl {
   void Marginalize(MarginalizationKind kind);
   void ComputeNewestCovariance();
   bool GaugeObserved() const;
+  double PriorGaugeLeak(const MarginalizationInfo& info) const;
 
   VioOptions opt_;
   bool options_ok_ = false;

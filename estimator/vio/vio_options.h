@@ -77,6 +77,9 @@ struct VioOptions {
   // when a window velocity exceeds init_max_speed (m/s).
   double init_max_scale_rel_sigma = 0.0;
   double init_max_speed = 70.0;  // m/s, ~250 km/h: above any road vehicle
+  // Keyframe parallax while initializing (0 = keyframe_parallax_px): a larger value spreads
+  // the initial window over more time, so that the alignment sees more acceleration.
+  double init_keyframe_parallax_px = 0.0;
   bool compute_covariance = true;   // pose covariance of the newest keyframe after every solve
   // Camera extrinsics: camera in body (IMU) frame.
   Eigen::Quaterniond q_b_c = Eigen::Quaterniond::Identity();

@@ -104,6 +104,7 @@ struct SolveTiming {
   // Fraction of reprojection residuals within 3 sigma after the solve (the rest is mostly
   // switched off by the robust loss); 1 when the window had none.
   double visual_inlier_ratio = 1.0;
+  double prior_gauge_leak = 0.0;  // after this frame's marginalization (see VioHealth)
 };
 
 // Health summary; `reasons` explains every non-tracking state and every reset.
@@ -118,6 +119,10 @@ struct VioHealth {
   int tracked_features = 0;          // in the newest frame
   int unusable_solves = 0;
   double visual_inlier_ratio = 1.0;  // of the last solve (see SolveTiming)
+  // Information of the marginalization prior along the 4 VIO gauge directions (position, yaw)
+  // relative to its total, |H U| / |H| (0 for a consistent prior; grows when re-linearized
+  // states give it spurious yaw information). -1: prior holds blocks of a factor provider.
+  double prior_gauge_leak = 0.0;
 };
 
 }  // namespace skygvins::vio

@@ -1,6 +1,8 @@
 // The Ceres side of VioEstimator: window problem, marginalization, covariance.
 #include <ceres/ceres.h>
 
+#include <Eigen/QR>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -226,6 +228,35 @@ void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
   }
   prior_blocks_ = info->KeptBlocks(shift);
   prior_ = info;
+  if (!GaugeObserved()) health_.prior_gauge_leak = PriorGaugeLeak(*prior_);
+}
+
+double VioEstimator::Impl::PriorGaugeLeak(const MarginalizationInfo& info) const {
+  // Gauge directions at the prior's linearization point (as in the gauge test): translations,
+  // and yaw ε about world z through state 0: δp = ε z × (p - c), δθ = ε R^T z, δv = ε z × v.
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d c = P_[0];
+  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(info.tangent_dim(), 4);
+  int off = 0;
+  for (size_t b = 0; b < info.kept_sizes().size(); ++b) {
+    const Eigen::VectorXd& x0 = info.kept_values()[b];
+    if (info.kept_sizes()[b] == 7) {
+      const Eigen::Quaterniond q(x0[6], x0[3], x0[4], x0[5]);
+      N.block<3, 3>(off, 0).setIdentity();
+      N.block<3, 1>(off, 3) = z.cross(Eigen::Vector3d(x0.head<3>()) - c);
+      N.block<3, 1>(off + 3, 3) = q.conjugate() * z;
+    } else if (info.kept_sizes()[b] == 9) {
+      N.block<3, 1>(off, 3) = z.cross(Eigen::Vector3d(x0.head<3>()));
+    } else {
+      return -1.0;  // a block this module does not know
+    }
+    off += info.kept_tangent_sizes()[b];
+  }
+  const Eigen::MatrixXd U = Eigen::HouseholderQR<Eigen::MatrixXd>(N).householderQ() *
+                            Eigen::MatrixXd::Identity(N.rows(), N.cols());
+  const Eigen::MatrixXd& J = info.jacobian();
+  const double h = (J.transpose() * J).norm();
+  return h > 0 ? (J.transpose() * (J * U)).norm() / h : 0.0;
 }
 
 void VioEstimator::Impl::ComputeNewestCovariance() {
