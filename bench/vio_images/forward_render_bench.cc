@@ -20,6 +20,7 @@
 #include "tools/dataset/camera_params.h"
 #include "tools/sim/camera_sim.h"
 #include "tools/sim/forward_render.h"
+#include "tools/sim/forward_scene.h"
 #include "tools/sim/scenario.h"
 #include "tools/sim/simulator.h"
 
@@ -27,50 +28,18 @@ namespace {
 using namespace skygvins;
 using namespace skygvins::sim;
 
-struct Scene {
-  World world;
-  Route route;
-  std::unique_ptr<Trajectory> traj;
-  dataset::DatasetInfo info;
-  std::unique_ptr<ForwardCameraSim> cam;
-  std::unique_ptr<ForwardRenderer> renderer;
-  Scene() {
-    ScenarioParams sp;
-    GetScenario("street01", &sp);
-    const double dur = 120;
-    BuildScenario(sp, 1, dur * sp.speed_mps + 100, &world, &route);
-    TrajectoryOptions topt;
-    topt.speed_mps = sp.speed_mps;
-    topt.seed = 1;
-    traj = std::make_unique<Trajectory>(route, dur, topt);
-    SimOptions so;
-    so.duration_s = dur;
-    info = MakeDatasetInfo(so);
-    cam = std::make_unique<ForwardCameraSim>(world, *traj, info.forward, 1, CameraSimOptions{});
-    std::string err;
-    renderer = ForwardRenderer::Create(world, *traj, *cam, info.forward.intrinsics, ForwardLook{}, &err);
-  }
-  Eigen::Isometry3d T_w_b(double t) const {
-    const TrajectoryState st = traj->At(t);
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = st.q_w_b.toRotationMatrix();
-    T.translation() = st.p_w;
-    return T;
-  }
-};
-
-Scene& S() {
-  static Scene s;
+ForwardScene& S() {
+  static ForwardScene s("street01", 1, 120);
   return s;
 }
 
 void RenderLoop(benchmark::State& state, double t_from, double t_to) {
-  Scene& s = S();
+  ForwardScene& s = S();
   cv::Mat img;
   int k = 0;
   for (auto _ : state) {
     const double t = t_from + std::fmod(0.1 * k++, t_to - t_from);
-    s.renderer->Render(s.T_w_b(t) * s.info.forward.T_b_c, static_cast<uint64_t>(k), &img);
+    s.renderer->Render(s.T_w_c(t), static_cast<uint64_t>(k), &img);
     benchmark::DoNotOptimize(img.data);
   }
 }
@@ -78,9 +47,9 @@ void BM_ForwardRender(benchmark::State& state) { RenderLoop(state, 30, 60); }
 void BM_ForwardRenderOpen(benchmark::State& state) { RenderLoop(state, 0, 10); }
 
 void BM_ForwardPngEncode(benchmark::State& state) {
-  Scene& s = S();
+  ForwardScene& s = S();
   cv::Mat img;
-  s.renderer->Render(s.T_w_b(40) * s.info.forward.T_b_c, 1, &img);
+  s.renderer->Render(s.T_w_c(40), 1, &img);
   const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
                                    cv::IMWRITE_PNG_STRATEGY_RLE};  // tools/dataset WritePng
   std::vector<uchar> buf;
@@ -92,7 +61,7 @@ void BM_ForwardPngEncode(benchmark::State& state) {
 }
 
 void BM_TrackFrame(benchmark::State& state) {
-  Scene& s = S();
+  ForwardScene& s = S();
   ForwardCameraSim cam(s.world, *s.traj, s.info.forward, 1, CameraSimOptions{});
   std::vector<dataset::FeatureObs> obs;
   int k = 0;
@@ -105,9 +74,9 @@ void BM_TrackFrame(benchmark::State& state) {
 }
 
 void BM_FrontEndTrack(benchmark::State& state) {
-  Scene& s = S();
+  ForwardScene& s = S();
   std::vector<cv::Mat> frames(50);
-  for (int k = 0; k < 50; ++k) s.renderer->Render(s.T_w_b(30 + 0.1 * k) * s.info.forward.T_b_c, k, &frames[k]);
+  for (int k = 0; k < 50; ++k) s.renderer->Render(s.T_w_c(30 + 0.1 * k), k, &frames[k]);
   camera::CameraParams cp;
   std::string err;
   dataset::ToCameraParams(s.info.forward.intrinsics, &cp, &err);

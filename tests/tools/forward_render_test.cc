@@ -20,6 +20,7 @@
 #include "tools/dataset/dataset.h"
 #include "tools/sim/camera_sim.h"
 #include "tools/sim/forward_render.h"
+#include "tools/sim/forward_scene.h"
 #include "tools/sim/scenario.h"
 #include "tools/sim/simulator.h"
 
@@ -27,37 +28,9 @@ namespace skygvins::sim {
 namespace {
 
 // The simulator's world, trajectory and landmarks for a scenario, in memory.
-struct Scene {
-  World world;
-  Route route;
-  std::unique_ptr<Trajectory> traj;
-  dataset::DatasetInfo info;
-  std::unique_ptr<ForwardCameraSim> cam;
-  std::unique_ptr<ForwardRenderer> renderer;
-  explicit Scene(const std::string& scenario, uint64_t seed, double duration_s) {
-    ScenarioParams sp;
-    EXPECT_TRUE(GetScenario(scenario, &sp));
-    BuildScenario(sp, seed, duration_s * sp.speed_mps + 100, &world, &route);
-    TrajectoryOptions topt;
-    topt.speed_mps = sp.speed_mps;
-    topt.seed = seed;
-    traj = std::make_unique<Trajectory>(route, duration_s, topt);
-    SimOptions so;
-    so.scenario = scenario;
-    so.seed = seed;
-    so.duration_s = duration_s;
-    info = MakeDatasetInfo(so);
-    cam = std::make_unique<ForwardCameraSim>(world, *traj, info.forward, seed, CameraSimOptions{});
-    std::string err;
-    renderer = ForwardRenderer::Create(world, *traj, *cam, info.forward.intrinsics, ForwardLook{}, &err);
-    EXPECT_TRUE(renderer) << err;
-  }
-  Eigen::Isometry3d T_w_c(double t) const {
-    const TrajectoryState st = traj->At(t);
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = st.q_w_b.toRotationMatrix();
-    T.translation() = st.p_w;
-    return T * info.forward.T_b_c;
+struct Scene : ForwardScene {
+  Scene(const std::string& scenario, uint64_t seed, double duration_s) : ForwardScene(scenario, seed, duration_s) {
+    EXPECT_TRUE(renderer) << why;
   }
 };
 
