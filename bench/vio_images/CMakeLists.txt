@@ -29,3 +29,20 @@ if(benchmark_FOUND AND TARGET skygvins::sim AND TARGET skygvins::vio)
     set_tests_properties(bench_smoke.forward_render_bench PROPERTIES TIMEOUT 120 LABELS bench)
   endif()
 endif()
+# Track accuracy of the image front end against rendered depth and true poses (no VIO).
+if(TARGET skygvins::sim AND TARGET skygvins::vio)
+  find_package(OpenCV REQUIRED COMPONENTS core)
+  add_executable(front_end_accuracy front_end_accuracy.cc)
+  target_include_directories(front_end_accuracy PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  target_link_libraries(front_end_accuracy PRIVATE skygvins::sim skygvins::vio skygvins::camera skygvins::dataset ${OpenCV_LIBS})
+  skygvins_target_options(front_end_accuracy)
+endif()
+# Issue 5 acceptance, short: `skygvins run --mode vio --images` on 30 s of rendered street01 within 2x the
+# ATE of the same run from the feature tracks (the 300 s comparison: run_vio_images_bench.sh).
+if(TARGET skygvins AND SKYGVINS_BUILD_TESTS)
+  add_test(NAME vio_images.images_vs_tracks
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/images_vs_tracks_test.sh ${CMAKE_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/images_vs_tracks 30)
+  set_tests_properties(vio_images.images_vs_tracks PROPERTIES LABELS integration TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "PASS: images/tracks" FAIL_REGULAR_EXPRESSION "FAIL:")
+endif()

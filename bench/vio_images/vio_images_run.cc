@@ -20,6 +20,7 @@
 #include <opencv2/core.hpp>
 
 #include "bench/vio/vio_dataset_run.h"
+#include "bench/vio_images/front_end_args.h"
 #include "estimator/camera/camera_model.h"
 #include "estimator/vio/camera_adapter.h"
 #include "estimator/vio/trajectory_metrics.h"
@@ -46,29 +47,6 @@ bool TruthPosition(const std::vector<dataset::StampedPose>& gt, TimeNs t, Eigen:
   const auto& a = *(it - 1);
   const double r = static_cast<double>(t - a.t_ns) / static_cast<double>(it->t_ns - a.t_ns);
   *p = (1 - r) * a.p + r * it->p;
-  return true;
-}
-
-// One "key=value" override of the image front end's options; false with *error naming the key.
-bool ApplyFrontEnd(const std::string& kv, vio::FrontEndOptions* fe, std::string* error) {
-  const size_t eq = kv.find('=');
-  char* end = nullptr;
-  const double v = eq == std::string::npos ? 0.0 : std::strtod(kv.c_str() + eq + 1, &end);
-  if (eq == std::string::npos || end == kv.c_str() + eq + 1 || *end != '\0' || !std::isfinite(v)) {
-    *error = "--front-end '" + kv + "': expected key=number";
-    return false;
-  }
-  const std::string key = kv.substr(0, eq);
-  if (key == "max_features") fe->max_features = static_cast<int>(v);
-  else if (key == "min_distance_px") fe->min_distance_px = v;
-  else if (key == "ransac_threshold_px") fe->ransac_threshold_px = v;
-  else if (key == "klt_window") fe->klt_window = static_cast<int>(v);
-  else if (key == "klt_pyramid_levels") fe->klt_pyramid_levels = static_cast<int>(v);
-  else if (key == "corner_quality") fe->corner_quality = v;
-  else {
-    *error = "--front-end: unknown key '" + key + "'";
-    return false;
-  }
   return true;
 }
 
@@ -111,7 +89,7 @@ int main(int argc, char** argv) {
   for (const std::string& kv : overrides)
     if (!vio_bench::ApplyOverride(kv, &opt, &err)) Die(err, 2);
   for (const std::string& kv : front_end)
-    if (!ApplyFrontEnd(kv, &opt.front_end, &err)) Die(err, 2);
+    if (!vio_images::ApplyFrontEnd(kv, &opt.front_end, &err)) Die(err, 2);
   if (std::string why; !opt.IsValid(&why)) Die("options: " + why, 2);
   camera::CameraParams cp;
   if (!dataset::ToCameraParams(data.info.forward.intrinsics, &cp, &err)) Die("dataset.yaml: forward camera: " + err);

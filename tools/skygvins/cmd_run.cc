@@ -34,7 +34,7 @@ void Usage(FILE* out) {
   std::fprintf(out,
                "usage: skygvins run --dataset DIR --mode vio|gvins|skygvins-otsu|skygvins-local|skygvins-ours\n"
                "                    --out EST.tum [--timing FILE.csv] [--sats FILE.csv] [--gnss-outage T0 T1]\n"
-               "                    [--states FILE.csv] [--set KEY=VALUE]... [--quiet]\n"
+               "                    [--states FILE.csv] [--set KEY=VALUE]... [--images] [--quiet]\n"
                "  Runs the estimator over a dataset folder (proto/dataset.md) as fast as possible.\n"
                "  Global modes write poses in ENU at the dataset anchor (no alignment needed); vio writes\n"
                "  its local world frame (evaluate with --align se3). --timing writes per-frame processing\n"
@@ -43,7 +43,9 @@ void Usage(FILE* out) {
                "  per pose the estimator state and the global position, velocity and sigma (ENU at the\n"
                "  dataset anchor). --set overrides one estimator option (ablations, e.g.\n"
                "  --mode gvins --set gnss.fault_exclusion=true --set gnss.robust_loss=true); keys: see\n"
-               "  estimator/fusion/options.h SetOption.\n");
+               "  estimator/fusion/options.h SetOption. --images feeds the rendered forward-camera images\n"
+               "  (cam0/data.csv, `skygvins sim --forward-images`) through the estimator's own front end\n"
+               "  (corners, KLT, F-RANSAC) instead of the dataset's feature tracks.\n");
 }
 
 double Percentile(std::vector<double> v, double p) {
@@ -63,13 +65,13 @@ double CpuSeconds() {
 
 struct Event {
   TimeNs t;
-  int kind;  // 0 imu, 1 frame, 2 gnss, 3 sky
+  int kind;  // 0 imu, 1 frame (tracks), 2 gnss, 3 sky, 4 forward image
   size_t index;
 };
 
 int Run(int argc, char** argv) {
   std::string dir, mode_text, out_path, timing_path, sats_path, states_path;
-  bool quiet = false;
+  bool quiet = false, images = false;
   double outage_t0 = -1.0, outage_t1 = -1.0;
   std::vector<std::string> sets;
   for (int i = 1; i < argc; ++i) {
@@ -103,6 +105,8 @@ int Run(int argc, char** argv) {
       sets.push_back(argv[++i]);
     } else if (a == "--quiet") {
       quiet = true;
+    } else if (a == "--images") {
+      images = true;
     } else {
       std::fprintf(stderr, "skygvins run: unknown option or missing value '%s'\n", a.c_str());
       Usage(stderr);
@@ -135,6 +139,13 @@ int Run(int argc, char** argv) {
     return 1;
   }
   const dataset::DatasetInfo& info = ds.info;
+  if (images && (!info.forward.enabled || !info.forward.images || ds.forward_images.empty())) {
+    std::fprintf(stderr,
+                 "skygvins run: --images: %s/dataset.yaml has no rendered forward-camera images "
+                 "(cameras.forward.images; simulate with `skygvins sim --forward-images`)\n",
+                 dir.c_str());
+    return 1;
+  }
   opt.imu.rate_hz = info.imu.rate_hz;
   opt.imu.gyro_noise = info.imu.gyroscope_noise_density;
   opt.imu.accel_noise = info.imu.accelerometer_noise_density;
@@ -198,7 +209,9 @@ int Run(int argc, char** argv) {
   events.reserve(ds.imu.size() + epochs.size() + ds.sky_images.size() + ds.tracks.size() / 50);
   for (size_t i = 0; i < ds.imu.size(); ++i) events.push_back({ds.imu[i].t_ns, 0, i});
   std::vector<std::pair<size_t, size_t>> frames;  // [begin, end) into ds.tracks
-  for (size_t i = 0; i < ds.tracks.size();) {
+  if (images)
+    for (size_t i = 0; i < ds.forward_images.size(); ++i) events.push_back({ds.forward_images[i].t_ns, 4, i});
+  for (size_t i = 0; !images && i < ds.tracks.size();) {
     size_t j = i;
     while (j < ds.tracks.size() && ds.tracks[j].t_ns == ds.tracks[i].t_ns) ++j;
     events.push_back({ds.tracks[i].t_ns, 1, frames.size()});
@@ -214,6 +227,7 @@ int Run(int argc, char** argv) {
   if (sky_mode)
     for (size_t i = 0; i < ds.sky_images.size(); ++i) events.push_back({ds.sky_images[i].t_ns, 3, i});
   std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
+  const bool has_camera = images ? !ds.forward_images.empty() : !frames.empty();
 
   const Eigen::Vector3d anchor_ecef = skygvins::LlaToEcef(
       {info.anchor_lat_deg * skygvins::kDegToRad, info.anchor_lon_deg * skygvins::kDegToRad, info.anchor_height_m});
@@ -296,9 +310,11 @@ int Run(int argc, char** argv) {
         break;
       }
       case 2: st = est->AddGnssEpoch(epochs[ev.index]); break;
-      case 3: {
+      case 3:
+      case 4: {
+        const bool sky = ev.kind == 3;
         cv::Mat img;
-        if (!dataset::ReadPng(ds.sky_images[ev.index].path, true, &img, &why)) {
+        if (!dataset::ReadPng(sky ? ds.sky_images[ev.index].path : ds.forward_images[ev.index].path, sky, &img, &why)) {
           std::fprintf(stderr, "skygvins run: %s\n", why.c_str());
           return 1;
         }
@@ -309,7 +325,7 @@ int Run(int argc, char** argv) {
         v.stride_bytes = static_cast<int>(img.step[0]);
         v.format = img.channels() == 1 ? fusion::PixelFormat::kGray8 : fusion::PixelFormat::kBgr8;
         v.data = img.data;
-        st = est->AddSkyImage(v);
+        st = sky ? est->AddSkyImage(v) : est->AddImage(v);
         break;
       }
     }
@@ -320,7 +336,7 @@ int Run(int argc, char** argv) {
       // Inputs are processed once they leave the reorder window, i.e. during later calls: every
       // call's time is charged to the newest frame (or GNSS epoch without a camera) since.
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      if (ev.kind == 1 || (frames.empty() && ev.kind == 2)) {
+      if (ev.kind == 1 || ev.kind == 4 || (!has_camera && ev.kind == 2)) {
         frame_ms.push_back(0.0);
         timing.push_back({ev.t, 0.0});
       }

@@ -1,0 +1,35 @@
+#pragma once
+// "key=value" overrides of the image front end's options (vio::FrontEndOptions), shared by the
+// bench/vio_images tools.
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "estimator/vio/vio_options.h"
+
+namespace skygvins::vio_images {
+
+// One "key=value" override; false with *error naming the key.
+inline bool ApplyFrontEnd(const std::string& kv, vio::FrontEndOptions* fe, std::string* error) {
+  const size_t eq = kv.find('=');
+  char* end = nullptr;
+  const double v = eq == std::string::npos ? 0.0 : std::strtod(kv.c_str() + eq + 1, &end);
+  if (eq == std::string::npos || end == kv.c_str() + eq + 1 || *end != '\0' || !std::isfinite(v)) {
+    *error = "--front-end '" + kv + "': expected key=number";
+    return false;
+  }
+  const std::string key = kv.substr(0, eq);
+  if (key == "max_features") fe->max_features = static_cast<int>(v);
+  else if (key == "min_distance_px") fe->min_distance_px = v;
+  else if (key == "ransac_threshold_px") fe->ransac_threshold_px = v;
+  else if (key == "klt_window") fe->klt_window = static_cast<int>(v);
+  else if (key == "klt_pyramid_levels") fe->klt_pyramid_levels = static_cast<int>(v);
+  else if (key == "corner_quality") fe->corner_quality = v;
+  else {
+    *error = "--front-end: unknown key '" + key + "'";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace skygvins::vio_images
