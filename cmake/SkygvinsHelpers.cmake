@@ -42,13 +42,19 @@ function(skygvins_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  if(NOT TARGET skygvins_test_paths)
+    # The tree paths live in one generated file, not on each test's command line (tests/test_paths.h):
+    # test objects then do not depend on the checkout's location and ccache shares them.
+    configure_file(${PROJECT_SOURCE_DIR}/tests/test_paths.cc.in ${PROJECT_BINARY_DIR}/tests/test_paths.cc @ONLY)
+    add_library(skygvins_test_paths STATIC ${PROJECT_BINARY_DIR}/tests/test_paths.cc)
+    target_include_directories(skygvins_test_paths PRIVATE ${PROJECT_SOURCE_DIR})
+    skygvins_target_options(skygvins_test_paths)
+  endif()
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} skygvins_test_paths GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-  target_compile_definitions(${name} PRIVATE
-    SKYGVINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    SKYGVINS_SHARED_DATA_DIR="${SKYGVINS_SHARED_DATA_DIR}"
-    SKYGVINS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  # A relative name: found through the include path above, so the command line holds no absolute path.
+  target_compile_options(${name} PRIVATE -include tests/test_paths.h)
   skygvins_target_options(${name})
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
