@@ -304,20 +304,31 @@ struct Estimator::Impl {
 
   // The body attitude now (the newest processed input's time), in the VIO world frame (numbered
   // by VIO resets) or the IMU-only attitude's (frame -1); the same source as SkyAttitudeEnu uses.
+  // With the VIO's rotation covariance (its window's, with the b_a prior: large roll/pitch
+  // uncertainty until a turn separates tilt from accelerometer bias); the IMU-only attitude has none.
   std::optional<SkyGate::BodyAttitude> BodyAttitudeNow(bool aligned) const {
-    if (vio_ && aligned && VioValid()) return SkyGate::BodyAttitude{vio_->LatestPose().q_w_b, 1 + vio_resets_seen};
+    if (vio_ && aligned && VioValid()) {
+      const vio::PoseEstimate p = vio_->LatestPose();
+      return SkyGate::BodyAttitude{p.q_w_b, 1 + vio_resets_seen, p.cov.bottomRightCorner<3, 3>()};
+    }
     if (!attitude.ready()) return std::nullopt;
-    return SkyGate::BodyAttitude{attitude.q_w_b(), -1};
+    return SkyGate::BodyAttitude{attitude.q_w_b(), -1, Eigen::Matrix3d::Zero()};
   }
 
   std::optional<SkyGate::Attitude> SkyAttitudeEnu() const {
     if (vio_ && Aligned() && VioValid()) {
       const SkyGate::BodyAttitude b = *BodyAttitudeNow(true);
-      return SkyGate::Attitude{AnchorEcef(), Psi(), b.q_w_b, b.frame};
+      // psi variance of the GNSS-VI alignment (the tight window refines psi from the same Doppler
+      // and more, and keeps no covariance: the alignment's is the conservative figure).
+      return SkyGate::Attitude{AnchorEcef(), Psi(), b.q_w_b, b.frame, b.cov_rot_b, aligner.covariance()(3, 3)};
     }
-    // Before alignment (or without VIO): IMU attitude with the Doppler heading.
+    // Before alignment (or without VIO): IMU attitude with the Doppler heading, whose variance is
+    // the cross-track velocity variance over speed^2.
     if (!heading_ok || !has_anchor || !attitude.ready()) return std::nullopt;
-    return SkyGate::Attitude{anchor_ecef, psi_heading, attitude.q_w_b(), -1};
+    const Eigen::Vector2d v = fix_v_enu.head<2>();
+    const Eigen::Vector2d cross(-v.y(), v.x());
+    const double heading_var = cross.dot(fix_cov_v.topLeftCorner<2, 2>() * cross) / std::max(1e-6, v.squaredNorm() * v.squaredNorm());
+    return SkyGate::Attitude{anchor_ecef, psi_heading, attitude.q_w_b(), -1, Eigen::Matrix3d::Zero(), heading_var};
   }
 
   void CheckVioResets() {

@@ -61,34 +61,25 @@ const gnss::SignalObs* PickSignal(const gnss::SatObs& s) {
 
 bool IsInf(double v) { return std::isinf(v); }
 
+// One receiver std: reported, else derived from C/N0 (scale = sqrt of the C/N0 deficit in linear
+// units, GnssOptions::std_from_cn0), else the configured default. *from_cn0 says which.
+double PickStd(double reported, bool cn0, double cn0_scale, double at_ref, double fallback, bool* from_cn0) {
+  if (std::isfinite(reported)) return reported;
+  *from_cn0 = cn0;
+  return cn0 ? at_ref * cn0_scale : fallback;
+}
+
 }  // namespace
 
 ReceiverStd ReportedOrDerivedStd(const gnss::SignalObs& sig, const GnssOptions& g) {
   ReceiverStd r;
   const bool cn0 = g.std_from_cn0 && std::isfinite(sig.cn0_dbhz) && sig.cn0_dbhz > 0.0;
   const double scale = cn0 ? std::sqrt(std::pow(10.0, (g.std_ref_cn0_dbhz - sig.cn0_dbhz) / 10.0)) : 0.0;
-  if (std::isfinite(sig.pseudorange_std_m)) {
-    r.code_m = sig.pseudorange_std_m;
-  } else if (cn0) {
-    r.code_m = g.code_std_at_ref_m * scale;
-    r.code_from_cn0 = true;
-  } else {
-    r.code_m = g.default_code_std_m;
-  }
-  if (std::isfinite(sig.doppler_std_hz)) {
-    r.doppler_hz = sig.doppler_std_hz;
-  } else if (cn0) {
-    r.doppler_hz = g.doppler_std_at_ref_hz * scale;
-    r.doppler_from_cn0 = true;
-  } else {
-    r.doppler_hz = g.default_doppler_std_hz;
-  }
+  r.code_m = PickStd(sig.pseudorange_std_m, cn0, scale, g.code_std_at_ref_m, g.default_code_std_m, &r.code_from_cn0);
+  r.doppler_hz = PickStd(sig.doppler_std_hz, cn0, scale, g.doppler_std_at_ref_hz, g.default_doppler_std_hz,
+                         &r.doppler_from_cn0);
   return r;
 }
-
-namespace {
-
-}  // namespace
 
 GnssFrontEnd::GnssFrontEnd(const EstimatorOptions& options) : opt_(ResolveModeDefaults(options)) {
   store_.windows.gps_s = opt_.gnss.max_ephemeris_age_s;

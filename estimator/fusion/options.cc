@@ -81,6 +81,8 @@ bool EstimatorOptions::Validate(std::string* why) const {
     return Fail(why, Kv("sky.attitude_sigma_deg", sky.attitude_sigma_deg, "must be in [0, 10]"));
   if (!(sky.margin_sigmas >= 0.0 && sky.margin_sigmas <= 10.0))
     return Fail(why, Kv("sky.margin_sigmas", sky.margin_sigmas, "must be in [0, 10]"));
+  if (!(sky.max_attitude_sigma_px >= 0.0 && sky.max_attitude_sigma_px <= 1000.0))
+    return Fail(why, Kv("sky.max_attitude_sigma_px", sky.max_attitude_sigma_px, "must be in [0, 1000]"));
   if (!(sky.los_min_sky_fraction > 0.0 && sky.los_min_sky_fraction <= 1.0))
     return Fail(why, Kv("sky.los_min_sky_fraction", sky.los_min_sky_fraction, "must be in (0, 1]"));
   if (!(sky.max_image_offset_s >= 0.0 && sky.max_image_offset_s <= 5.0))
@@ -184,6 +186,7 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
                    : key == "sky.los_min_sky_fraction"    ? &o->sky.los_min_sky_fraction
                    : key == "sky.attitude_sigma_deg"      ? &o->sky.attitude_sigma_deg
                    : key == "sky.margin_sigmas"           ? &o->sky.margin_sigmas
+                   : key == "sky.max_attitude_sigma_px"   ? &o->sky.max_attitude_sigma_px
                    : key == "sky.max_mask_reuse_s"        ? &o->sky.max_mask_reuse_s
                    : key == "sky.max_image_offset_s"      ? &o->sky.max_image_offset_s
                                                           : nullptr;
@@ -200,8 +203,8 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
   }
   return Fail(why, "option '" + k + "' unknown (gnss.fault_exclusion, gnss.robust_loss, gnss.huber_whitened, "
                    "gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px, "
-                   "sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_mask_reuse_s, "
-                   "sky.max_image_offset_s)");
+                   "sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px, "
+                   "sky.max_mask_reuse_s, sky.max_image_offset_s)");
 }
 
 }  // namespace skygvins::fusion

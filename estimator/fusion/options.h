@@ -83,6 +83,19 @@ struct SkyOptions {
   // that hold the height, so it stays off (bench/table3/README.md).
   double attitude_sigma_deg = 0.0;
   double margin_sigmas = 3.0;
+  // Verdicts need a known attitude: a satellite whose projection has a 1-sigma pixel error above
+  // this (from the estimate's rotation covariance: the VIO's body tilt/yaw and the yaw offset psi
+  // of the GNSS-VI alignment, pushed through the fisheye's Jacobian) gets UNKNOWN and falls back
+  // to the elevation mask; 0 = off. A car driving straight cannot tell roll/pitch from
+  // accelerometer bias (README, VIO), so until its first turn the VIO's tilt is off by about
+  // |b_a,horizontal| / g: street01 seed 90210 (|b_a,h| = 0.40 m/s^2) has 2.3-2.9 deg of tilt
+  // error for 140 s, ~25 px at the sky camera, and the mask then calls LOS satellites NLOS.
+  // 3 px = the LOS neighbourhood radius above: beyond it the pixel tested is not the satellite's.
+  // There the VIO reports 5-6 px (then 3.5 px) of sigma until the turn at 140 s, 1.5-1.8 px after
+  // (its covariance is overconfident early, conservative late; 3 px lies between). Measured
+  // (360 s, skygvins-otsu): false NLOS 437 -> 96, NLOS precision 0.47 -> 0.77, recall 0.85 ->
+  // 0.87, ATE 0.551 -> 0.470 m (gvins 0.514 m).
+  double max_attitude_sigma_px = 3.0;
   camera::CameraParams camera = camera::ReferenceSkyFisheye();  // sky camera intrinsics
   // Rotation of the sky camera in the body (IMU) frame; default: optical axis up (camera z = body z).
   Eigen::Quaterniond q_b_sky = Eigen::Quaterniond::Identity();
@@ -131,8 +144,8 @@ EstimatorOptions ResolveModeDefaults(EstimatorOptions options);
 // Sets one option from "key=value" (ablations and experiments from the command line). Keys:
 // gnss.fault_exclusion, gnss.robust_loss (true/false/1/0/default), gnss.huber_whitened,
 // gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px,
-// sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_mask_reuse_s,
-// sky.max_image_offset_s.
+// sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px,
+// sky.max_mask_reuse_s, sky.max_image_offset_s.
 // Unknown keys and bad values fail with *why naming the key; Validate() still checks ranges.
 bool SetOption(std::string_view key_value, EstimatorOptions* options, std::string* why);
 

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
 
 #include "estimator/camera/camera_model.h"
 #include "estimator/common/constants.h"
+#include "estimator/common/geodesy.h"
 #include "estimator/sky/backprojection.h"
 #include "estimator/sky/segmentation.h"
 #include "estimator/sky/valid_region.h"
@@ -72,6 +74,19 @@ SkyGate::SkyGate(const EstimatorOptions& options) : impl_(std::make_unique<Impl>
   }
 }
 SkyGate::~SkyGate() = default;
+
+double SkyGate::PixelSigma(const camera::CameraModel& cam, const Eigen::Vector3d& d_c, const Eigen::Matrix3d& cov_rot_c) {
+  Eigen::Vector2d uv;
+  Eigen::Matrix<double, 2, 3> J;
+  if (!cam.Project(d_c, &uv, &J)) return -1.0;
+  Eigen::Matrix3d skew;
+  skew << 0.0, -d_c.z(), d_c.y(), d_c.z(), 0.0, -d_c.x(), -d_c.y(), d_c.x(), 0.0;
+  const Eigen::Matrix<double, 2, 3> Jr = J * skew;
+  const Eigen::Matrix2d P = Jr * cov_rot_c * Jr.transpose();
+  // Largest eigenvalue of the symmetric 2x2 pixel covariance.
+  const double m = 0.5 * (P(0, 0) + P(1, 1)), d = 0.5 * (P(0, 0) - P(1, 1));
+  return std::sqrt(std::max(0.0, m + std::sqrt(d * d + P(0, 1) * P(1, 0))));
+}
 
 void SkyGate::AddImage(OwnedImage image, std::optional<BodyAttitude> at_image) {
   images_.push_back(Stored{std::move(image), at_image});
@@ -164,9 +179,23 @@ SkyQuery SkyGate::Query(TimeNs t_ns, const std::optional<Attitude>& att) {
   pose.yaw_offset_rad = att->psi;
   pose.q_w_b = image_attitude ? best_stored->at_image->q_w_b : att->q_w_b;
   pose.q_b_c = opt_.sky.q_b_sky;
+  // Rotation error of the sky camera (camera tangent): body tilt/yaw error rotated into the camera,
+  // plus the yaw offset's about the world vertical (R_enu_w = Rz(psi) perturbs d_w by [d_w]x e_z dpsi).
+  const Eigen::Matrix3d cov_rot_b = image_attitude ? best_stored->at_image->cov_rot_b : att->cov_rot_b;
+  const Eigen::Matrix3d R_b_c = pose.q_b_c.normalized().toRotationMatrix();
+  const Eigen::Matrix3d R_w_c = pose.q_w_b.normalized().toRotationMatrix() * R_b_c;
+  const Eigen::Vector3d z_c = R_w_c.transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Matrix3d cov_rot_c =
+      R_b_c.transpose() * cov_rot_b * R_b_c + std::max(0.0, att->psi_var) * z_c * z_c.transpose();
+  const Lla anc = EcefToLla(pose.anchor_ecef);
+  const Eigen::Matrix3d R_c_ecef = R_w_c.transpose() *
+                                   Eigen::AngleAxisd(pose.yaw_offset_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix().transpose() *
+                                   RotEnuFromEcef(anc.lat_rad, anc.lon_rad);
+  const double max_sigma_px = opt_.sky.max_attitude_sigma_px;
   Impl* impl = impl_.get();
-  q.classify = [impl, pose](const Eigen::Vector3d& sat_ecef, const Eigen::Vector3d& rcv_ecef, Eigen::Vector2d* px,
-                            bool* has_px, std::string* why) {
+  q.classify = [impl, pose, cov_rot_c, R_c_ecef, max_sigma_px](const Eigen::Vector3d& sat_ecef,
+                                                               const Eigen::Vector3d& rcv_ecef, Eigen::Vector2d* px,
+                                                               bool* has_px, std::string* why) {
     const sky::SatelliteInput in{SatId{}, sat_ecef};
     const std::vector<sky::SatelliteVisibility> v = sky::ClassifySatellites(
         std::span<const sky::SatelliteInput>(&in, 1), rcv_ecef, pose, *impl->cam, impl->seg, impl->region, impl->bp);
@@ -177,11 +206,18 @@ SkyQuery SkyGate::Query(TimeNs t_ns, const std::optional<Attitude>& att) {
     *has_px = v[0].projected;
     if (v[0].projected) *px = v[0].uv;
     *why = std::string(sky::VerdictName(v[0].verdict)) + " (" + sky::VerdictReasonName(v[0].reason) + ")";
-    switch (v[0].verdict) {
-      case sky::Verdict::kLos: return SkyVerdict::kLos;
-      case sky::Verdict::kNlos: return SkyVerdict::kNlos;
-      default: return SkyVerdict::kUnknown;
+    if (v[0].verdict != sky::Verdict::kLos && v[0].verdict != sky::Verdict::kNlos) return SkyVerdict::kUnknown;
+    const double sigma_px = PixelSigma(*impl->cam, R_c_ecef * (sat_ecef - rcv_ecef).normalized(), cov_rot_c);
+    char buf[96];
+    if (max_sigma_px > 0.0 && sigma_px > max_sigma_px) {
+      std::snprintf(buf, sizeof(buf), "UNKNOWN (attitude sigma %.1f px > %.1f px; mask said %s)", sigma_px, max_sigma_px,
+                    sky::VerdictName(v[0].verdict));
+      *why = buf;
+      return SkyVerdict::kUnknown;
     }
+    std::snprintf(buf, sizeof(buf), ", attitude sigma %.1f px", sigma_px);
+    *why += buf;
+    return v[0].verdict == sky::Verdict::kLos ? SkyVerdict::kLos : SkyVerdict::kNlos;
   };
   return q;
 }

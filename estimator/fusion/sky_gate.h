@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "estimator/camera/camera_model.h"
 #include "estimator/fusion/gnss_frontend.h"
 #include "estimator/fusion/options.h"
 #include "estimator/fusion/types.h"
@@ -38,6 +39,9 @@ class SkyGate {
   struct BodyAttitude {
     Eigen::Quaterniond q_w_b = Eigen::Quaterniond::Identity();
     int frame = 0;
+    // Covariance of the rotation error in the body tangent (q_w_b * Exp(dtheta)), rad^2; zero
+    // when the source has none (the IMU-only attitude).
+    Eigen::Matrix3d cov_rot_b = Eigen::Matrix3d::Zero();
   };
   // at_image: the body attitude when the image was taken, if known. The mask lives in the camera
   // frame of that instant, so satellites are back-projected with it (not with the attitude of a
@@ -51,9 +55,16 @@ class SkyGate {
     double psi = 0.0;
     Eigen::Quaterniond q_w_b = Eigen::Quaterniond::Identity();  // at the GNSS epoch
     int frame = 0;                                              // world frame of q_w_b (BodyAttitude)
+    Eigen::Matrix3d cov_rot_b = Eigen::Matrix3d::Zero();        // of q_w_b, as BodyAttitude
+    double psi_var = 0.0;                                       // of psi, rad^2
   };
+  // 1-sigma pixel error (largest axis) of the projection of direction d_c (sky camera frame) for a
+  // camera rotation error with covariance cov_rot_c (camera tangent, rad^2); negative if d_c does
+  // not project. First order: d_c moves by [d_c]x dtheta_c, the pixel by J_proj of that.
+  static double PixelSigma(const camera::CameraModel& cam, const Eigen::Vector3d& d_c, const Eigen::Matrix3d& cov_rot_c);
   // Verdict source for the epoch at t_ns (nullopt attitude: yaw not aligned yet -> no verdicts,
-  // with the reason in status). The nearest image is segmented once and cached. The body
+  // with the reason in status). A satellite whose projection is uncertain by more than
+  // sky.max_attitude_sigma_px (attitude covariance) gets UNKNOWN: the elevation mask decides. The nearest image is segmented once and cached. The body
   // attitude at the image's time replaces attitude.q_w_b when it was recorded in the same frame.
   SkyQuery Query(TimeNs t_ns, const std::optional<Attitude>& attitude);
 

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <memory>
+
 #include "estimator/common/constants.h"
 #include "estimator/common/geodesy.h"
 #include "tests/estimator/fusion/synthetic_gnss.h"
@@ -167,6 +170,86 @@ TEST(SkyGate, AttitudeMarginRejectsSatellitesGrazingAnEdge) {
   EXPECT_LT(margin.sky.camera.cy - v, 4.5);
   EXPECT_EQ(verdict(plain, 3.0, &v), SkyVerdict::kLos);
   EXPECT_EQ(verdict(margin, 20.0, &v), SkyVerdict::kLos);
+}
+
+// PixelSigma is the first-order pixel motion: a small camera rotation about each axis moves the
+// projection by what the finite difference of the fisheye model says.
+TEST(SkyGate, PixelSigmaMatchesTheProjectionUnderASmallRotation) {
+  const EstimatorOptions o;
+  std::string err;
+  const std::unique_ptr<camera::CameraModel> cam = camera::MakeCameraModel(o.sky.camera, &err);
+  ASSERT_TRUE(cam) << err;
+  const double delta = 0.2 * kDegToRad;
+  for (const Eigen::Vector3d& d : {Eigen::Vector3d(0.1, 0.05, 1.0), Eigen::Vector3d(0.8, -0.3, 0.5),
+                                   Eigen::Vector3d(-0.6, 0.7, 0.2)}) {
+    const Eigen::Vector3d d_c = d.normalized();
+    Eigen::Vector2d uv0;
+    ASSERT_TRUE(cam->Project(d_c, &uv0));
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d axis = Eigen::Vector3d::Unit(k);
+      // R_w_c -> R_w_c Exp(delta axis): the direction in the camera frame turns by -delta.
+      Eigen::Vector2d uv1;
+      ASSERT_TRUE(cam->Project(Eigen::AngleAxisd(-delta, axis) * d_c, &uv1));
+      const double moved = (uv1 - uv0).norm();
+      const double sigma = SkyGate::PixelSigma(*cam, d_c, delta * delta * axis * axis.transpose());
+      EXPECT_NEAR(sigma, moved, 0.03 * moved + 0.01) << "d " << d_c.transpose() << " axis " << k;
+    }
+  }
+  // The optical axis does not move under a rotation about itself.
+  EXPECT_LT(SkyGate::PixelSigma(*cam, Eigen::Vector3d::UnitZ(), Eigen::Vector3d(0, 0, 1e-4).asDiagonal()), 1e-6);
+  EXPECT_LT(SkyGate::PixelSigma(*cam, -Eigen::Vector3d::UnitZ(), Eigen::Matrix3d::Identity() * 1e-4), 0.0);
+}
+
+// A poorly known attitude (the VIO's tilt before its first turn, a fresh yaw offset) gives no
+// verdict: UNKNOWN, so the elevation mask decides. A well known one keeps the mask's verdicts.
+TEST(SkyGate, UncertainAttitudeGivesUnknown) {
+  const Eigen::Vector3d rcv = testing::TestReceiverEcef();
+  const TimeNs t = 1'000'000'000'000;
+  EstimatorOptions o;
+  ASSERT_GT(o.sky.max_attitude_sigma_px, 0.0);
+  auto classify = [&](const EstimatorOptions& opt, const SkyGate::Attitude& att, double az_deg, double el_deg,
+                      std::string* why) {
+    SkyGate gate(opt);
+    gate.AddImage(HalfSky(t, opt.sky.camera.width, opt.sky.camera.height, opt.sky.camera.cy));
+    SkyQuery q = gate.Query(t, att);
+    EXPECT_TRUE(q.classify) << q.status;
+    Eigen::Vector2d px;
+    bool has_px = false;
+    return q.classify(SatAt(rcv, az_deg, el_deg), rcv, &px, &has_px, why);
+  };
+  const auto tilt = [](double sigma_deg) {
+    const double s = sigma_deg * kDegToRad;
+    return Eigen::Vector3d(s * s, s * s, 0.0).asDiagonal().toDenseMatrix();
+  };
+  const Eigen::Quaterniond I = Eigen::Quaterniond::Identity();
+  std::string why;
+  // 1 deg of tilt sigma: ~9 px at the sky camera, beyond the 3 px tolerance.
+  EXPECT_EQ(classify(o, SkyGate::Attitude{rcv, 0.0, I, 0, tilt(1.0), 0.0}, 180.0, 40.0, &why), SkyVerdict::kUnknown);
+  EXPECT_NE(why.find("attitude sigma"), std::string::npos) << why;
+  EXPECT_NE(why.find("mask said LOS"), std::string::npos) << why;
+  EXPECT_EQ(classify(o, SkyGate::Attitude{rcv, 0.0, I, 0, tilt(1.0), 0.0}, 0.0, 40.0, &why), SkyVerdict::kUnknown);
+  // 0.05 deg (a converged VIO): the verdicts stand, with the sigma in the reason.
+  EXPECT_EQ(classify(o, SkyGate::Attitude{rcv, 0.0, I, 0, tilt(0.05), 0.0}, 180.0, 40.0, &why), SkyVerdict::kLos);
+  EXPECT_NE(why.find("attitude sigma 0."), std::string::npos) << why;
+  EXPECT_EQ(classify(o, SkyGate::Attitude{rcv, 0.0, I, 0, tilt(0.05), 0.0}, 0.0, 40.0, &why), SkyVerdict::kNlos);
+  // The gate off: the mask decides whatever the attitude's uncertainty.
+  EstimatorOptions off = o;
+  off.sky.max_attitude_sigma_px = 0.0;
+  EXPECT_EQ(classify(off, SkyGate::Attitude{rcv, 0.0, I, 0, tilt(1.0), 0.0}, 180.0, 40.0, &why), SkyVerdict::kLos);
+  // A yaw-offset sigma of 1 deg moves a 40 deg satellite by ~8 px but one near the zenith hardly.
+  const double psi_var = std::pow(1.0 * kDegToRad, 2);
+  EXPECT_EQ(classify(o, SkyGate::Attitude{rcv, 0.0, I, 0, Eigen::Matrix3d::Zero(), psi_var}, 180.0, 40.0, &why),
+            SkyVerdict::kUnknown) << why;
+  EXPECT_EQ(classify(o, SkyGate::Attitude{rcv, 0.0, I, 0, Eigen::Matrix3d::Zero(), psi_var}, 180.0, 85.0, &why),
+            SkyVerdict::kLos) << why;
+  // The attitude recorded with a reused image carries its own covariance: it decides.
+  SkyGate gate(o);
+  gate.AddImage(HalfSky(t, o.sky.camera.width, o.sky.camera.height, o.sky.camera.cy), SkyGate::BodyAttitude{I, 1, tilt(1.0)});
+  SkyQuery q = gate.Query(t + SecToNs(0.5), SkyGate::Attitude{rcv, 0.0, I, 1, tilt(0.05), 0.0});
+  ASSERT_TRUE(q.classify) << q.status;
+  Eigen::Vector2d px;
+  bool has_px = false;
+  EXPECT_EQ(q.classify(SatAt(rcv, 180.0, 40.0), rcv, &px, &has_px, &why), SkyVerdict::kUnknown) << why;
 }
 
 }  // namespace
