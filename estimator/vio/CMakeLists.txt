@@ -11,6 +11,7 @@ skygvins_add_library(vio
     feature_tracker.cc
     initial_sfm.cc
     initial_alignment.cc
+    scale_refinement.cc
     vio_estimator.cc
     window_solver.cc
     trajectory_metrics.cc
