@@ -1,7 +1,6 @@
 #include "estimator/vio/feature_tracker.h"
 
 #include <algorithm>
-#include <array>
 #include <numeric>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -11,38 +10,6 @@ namespace skygvins::vio {
 namespace {
 // Largest forward-backward KLT disagreement kept, px (VINS-Fusion feature_tracker: distance <= 0.5).
 constexpr float kFlowBackMaxPx = 0.5f;
-
-// Tracks of at least kSpanFrames + 1 frames are also checked with a fundamental-matrix RANSAC between
-// their positions kSpanFrames frames apart (threshold kSpanThresholdPx): a corner on an occlusion
-// edge (a T-junction of two surfaces at different depths) slides by a fraction of a pixel per frame,
-// within the frame-to-frame threshold, but the slide adds up. Both values are this project's choice,
-// measured with bench/vio_images/front_end_accuracy (bridge01 seed 1, 30-90 s, 21 px window): corners
-// on depth edges are ~20 % of the tracks; observations in tracks that no 3D point fits within 2 px
-// (true poses) fall from 23 % to 7 % of theirs, from 16 % to 3 % on the background, 4 % to 0.3 % on
-// road patches. The frame-to-frame check alone (two frames) is unchanged.
-constexpr int kSpanFrames = 5;
-constexpr double kSpanThresholdPx = 1.5;
-
-// Inlier flags of a fundamental-matrix RANSAC between a[i] and b[i] (empty if it did not run).
-std::vector<uchar> FInliers(const CameraProjection& camera, int width, int height, const std::vector<cv::Point2f>& a,
-                            const std::vector<cv::Point2f>& b, double threshold_px) {
-  // Undistorted points re-projected with a virtual pinhole of focal 460 px (VINS-Mono rejectWithF),
-  // so the pixel threshold is model independent.
-  std::vector<uchar> inl;
-  if (a.size() < 8) return inl;
-  std::vector<cv::Point2f> ua, ub;
-  const double f = 460.0, cx = width / 2.0, cy = height / 2.0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    Eigen::Vector3d ra, rb;
-    camera.Lift(Eigen::Vector2d(a[i].x, a[i].y), &ra);
-    camera.Lift(Eigen::Vector2d(b[i].x, b[i].y), &rb);
-    ua.emplace_back(f * ra.x() / ra.z() + cx, f * ra.y() / ra.z() + cy);
-    ub.emplace_back(f * rb.x() / rb.z() + cx, f * rb.y() / rb.z() + cy);
-  }
-  cv::findFundamentalMat(ua, ub, cv::FM_RANSAC, threshold_px, 0.99, inl);
-  if (inl.size() != a.size()) inl.clear();
-  return inl;
-}
 }  // namespace
 
 struct FeatureTracker::State {
@@ -51,9 +18,7 @@ struct FeatureTracker::State {
   std::vector<cv::Point2f> pts;
   std::vector<uint64_t> ids;
   std::vector<int> age;
-  std::vector<std::array<cv::Point2f, kSpanFrames>> hist;  // position at frame f in slot f % kSpanFrames
   uint64_t next_id = 1;
-  int64_t frame = 0;
 };
 
 FeatureTracker::FeatureTracker(const FrontEndOptions& options,
@@ -97,71 +62,55 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
         if (status_back[i] && d.x * d.x + d.y * d.y > kFlowBackMaxPx * kFlowBackMaxPx) status[i] = 0;
       }
     }
-    std::vector<size_t> kept;  // indices into s.* / next
+    std::vector<cv::Point2f> prev_kept, next_kept;
+    std::vector<uint64_t> ids;
+    std::vector<int> age;
     for (size_t i = 0; i < next.size(); ++i) {
       const cv::Point2f& p = next[i];
       const bool inside = p.x >= 1 && p.y >= 1 && p.x < cur.cols - 1 && p.y < cur.rows - 1;
-      if (status[i] && inside) kept.push_back(i);
-    }
-    // Drops the kept tracks whose flag in `inl` (parallel to `which`, positions into kept) is 0.
-    auto drop = [&](const std::vector<size_t>& which, const std::vector<uchar>& inl) {
-      std::vector<char> bad(kept.size(), 0);
-      for (size_t j = 0; j < which.size(); ++j)
-        if (!inl[j]) bad[which[j]] = 1;
-      size_t k = 0;
-      for (size_t j = 0; j < kept.size(); ++j) {
-        if (bad[j]) {
-          ++last_rejected_;
-          continue;
-        }
-        kept[k++] = kept[j];
+      if (status[i] && inside) {
+        prev_kept.push_back(s.pts[i]);
+        next_kept.push_back(p);
+        ids.push_back(s.ids[i]);
+        age.push_back(s.age[i] + 1);
       }
-      kept.resize(k);
-    };
-    {  // frame to frame (VINS-Mono rejectWithF, GVINS F_threshold)
-      std::vector<cv::Point2f> a, b;
-      std::vector<size_t> which;
-      for (size_t j = 0; j < kept.size(); ++j) {
-        a.push_back(s.pts[kept[j]]);
-        b.push_back(next[kept[j]]);
-        which.push_back(j);
+    }
+    // Fundamental-matrix RANSAC on undistorted points re-projected with a virtual pinhole
+    // of focal 460 px (VINS-Mono rejectWithF), so the pixel threshold is model independent.
+    if (next_kept.size() >= 8) {
+      std::vector<cv::Point2f> ua, ub;
+      const double f = 460.0, cx = cur.cols / 2.0, cy = cur.rows / 2.0;
+      for (size_t i = 0; i < next_kept.size(); ++i) {
+        Eigen::Vector3d ra, rb;
+        camera_->Lift(Eigen::Vector2d(prev_kept[i].x, prev_kept[i].y), &ra);
+        camera_->Lift(Eigen::Vector2d(next_kept[i].x, next_kept[i].y), &rb);
+        ua.emplace_back(f * ra.x() / ra.z() + cx, f * ra.y() / ra.z() + cy);
+        ub.emplace_back(f * rb.x() / rb.z() + cx, f * rb.y() / rb.z() + cy);
       }
-      const auto inl = FInliers(*camera_, cur.cols, cur.rows, a, b, options_.ransac_threshold_px);
-      if (!inl.empty()) drop(which, inl);
-    }
-    {  // over kSpanFrames frames, for the tracks that long
-      std::vector<cv::Point2f> a, b;
-      std::vector<size_t> which;
-      const int slot = static_cast<int>(s.frame % kSpanFrames);  // holds frame - kSpanFrames
-      for (size_t j = 0; j < kept.size(); ++j)
-        if (s.age[kept[j]] >= kSpanFrames) {
-          a.push_back(s.hist[kept[j]][slot]);
-          b.push_back(next[kept[j]]);
-          which.push_back(j);
+      std::vector<uchar> inl;
+      cv::findFundamentalMat(ua, ub, cv::FM_RANSAC, options_.ransac_threshold_px, 0.99, inl);
+      if (inl.size() == next_kept.size()) {
+        size_t k = 0;
+        for (size_t i = 0; i < next_kept.size(); ++i) {
+          if (!inl[i]) { ++last_rejected_; continue; }
+          next_kept[k] = next_kept[i];
+          ids[k] = ids[i];
+          age[k] = age[i];
+          ++k;
         }
-      const auto inl = FInliers(*camera_, cur.cols, cur.rows, a, b, kSpanThresholdPx);
-      if (!inl.empty()) drop(which, inl);
+        next_kept.resize(k);
+        ids.resize(k);
+        age.resize(k);
+      }
     }
-    std::vector<cv::Point2f> pts;
-    std::vector<uint64_t> ids;
-    std::vector<int> age;
-    std::vector<std::array<cv::Point2f, kSpanFrames>> hist;
-    for (size_t i : kept) {
-      pts.push_back(next[i]);
-      ids.push_back(s.ids[i]);
-      age.push_back(s.age[i] + 1);
-      hist.push_back(s.hist[i]);
-    }
-    s.pts = std::move(pts);
+    s.pts = std::move(next_kept);
     s.ids = std::move(ids);
     s.age = std::move(age);
-    s.hist = std::move(hist);
     last_tracked_ = static_cast<int>(s.pts.size());
   } else {
     s.pts.clear();
     s.ids.clear();
     s.age.clear();
-    s.hist.clear();
   }
   // Keep the longest tracks first, at least min_distance apart, then add new corners.
   std::vector<size_t> order(s.pts.size());
@@ -172,14 +121,12 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
   std::vector<cv::Point2f> pts;
   std::vector<uint64_t> ids;
   std::vector<int> age;
-  std::vector<std::array<cv::Point2f, kSpanFrames>> hist;
   for (size_t i : order) {
     const cv::Point pi(cvRound(s.pts[i].x), cvRound(s.pts[i].y));
     if (mask.at<uchar>(pi) == 0) continue;
     pts.push_back(s.pts[i]);
     ids.push_back(s.ids[i]);
     age.push_back(s.age[i]);
-    hist.push_back(s.hist[i]);
     cv::circle(mask, pi, r, cv::Scalar(0), -1);
   }
   const int want = options_.max_features - static_cast<int>(pts.size());
@@ -190,16 +137,11 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
       pts.push_back(c);
       ids.push_back(s.next_id++);
       age.push_back(1);
-      hist.emplace_back();
     }
   }
-  const int slot = static_cast<int>(s.frame % kSpanFrames);
-  for (size_t i = 0; i < pts.size(); ++i) hist[i][slot] = pts[i];
-  ++s.frame;
   s.pts = std::move(pts);
   s.ids = std::move(ids);
   s.age = std::move(age);
-  s.hist = std::move(hist);
   s.prev = cur;
   s.prev_pyr = std::move(cur_pyr);
   std::vector<FeatureObservation> out;
