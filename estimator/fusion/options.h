@@ -94,8 +94,11 @@ struct SkyOptions {
   // There the VIO reports 5-6 px (then 3.5 px) of sigma until the turn at 140 s, 1.5-1.8 px after
   // (its covariance is overconfident early, conservative late; 3 px lies between). Measured
   // (360 s, skygvins-otsu): false NLOS 437 -> 96, NLOS precision 0.47 -> 0.77, recall 0.85 ->
-  // 0.87, ATE 0.551 -> 0.470 m (gvins 0.514 m).
-  double max_attitude_sigma_px = 3.0;
+  // 0.87, ATE 0.551 -> 0.470 m (gvins 0.514 m). Off by default (0): the same covariance keeps the
+  // mask off for the first 1-2 minutes of every run (no NLOS verdict at all in a 60 s street01 run,
+  // the demo or the dashboard), and street02 seed 1 measured worse with it (0.602 -> 0.670 m).
+  // Enable with --set sky.max_attitude_sigma_px=3.
+  double max_attitude_sigma_px = 0.0;
   camera::CameraParams camera = camera::ReferenceSkyFisheye();  // sky camera intrinsics
   // Rotation of the sky camera in the body (IMU) frame; default: optical axis up (camera z = body z).
   Eigen::Quaterniond q_b_sky = Eigen::Quaterniond::Identity();

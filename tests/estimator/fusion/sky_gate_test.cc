@@ -206,7 +206,7 @@ TEST(SkyGate, UncertainAttitudeGivesUnknown) {
   const Eigen::Vector3d rcv = testing::TestReceiverEcef();
   const TimeNs t = 1'000'000'000'000;
   EstimatorOptions o;
-  ASSERT_GT(o.sky.max_attitude_sigma_px, 0.0);
+  o.sky.max_attitude_sigma_px = 3.0;  // the gate is an option (off by default)
   auto classify = [&](const EstimatorOptions& opt, const SkyGate::Attitude& att, double az_deg, double el_deg,
                       std::string* why) {
     SkyGate gate(opt);
