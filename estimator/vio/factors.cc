@@ -16,11 +16,10 @@ Eigen::Matrix<double, 4, 3> QuatPlusJacobian(const double* q) {
   return 0.5 * M;
 }
 
+// The unweighted 15-vector residual; ImuFactor whitens it and its Jacobians in double
+// precision (whitening inside the Jets costs a 15x15 product over 32-wide duals).
 struct ImuResidual {
-  explicit ImuResidual(const Preintegration* pre) : pre_(pre) {
-    const Eigen::Matrix<double, 15, 15> info = pre->covariance().inverse();
-    sqrt_info_ = Eigen::LLT<Eigen::Matrix<double, 15, 15>>(info).matrixL().transpose();
-  }
+  explicit ImuResidual(const Preintegration* pre) : pre_(pre) {}
 
   template <typename T>
   bool operator()(const T* pose_i, const T* sb_i, const T* pose_j, const T* sb_j, T* res) const {
@@ -56,11 +55,36 @@ struct ImuResidual {
     r.template segment<3>(9) = Baj - Bai;
     r.template segment<3>(12) = Bgj - Bgi;
     Eigen::Map<Eigen::Matrix<T, 15, 1>> out(res);
-    out = sqrt_info_.cast<T>() * r;
+    out = r;
     return true;
   }
 
   const Preintegration* pre_;
+};
+
+class ImuFactor final : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
+ public:
+  explicit ImuFactor(const Preintegration* pre) : raw_(new ImuResidual(pre)) {
+    const Eigen::Matrix<double, 15, 15> info = pre->covariance().inverse();
+    sqrt_info_ = Eigen::LLT<Eigen::Matrix<double, 15, 15>>(info).matrixL().transpose();
+  }
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    if (!raw_.Evaluate(parameters, residuals, jacobians)) return false;
+    Eigen::Map<Eigen::Matrix<double, 15, 1>> r(residuals);
+    r = (sqrt_info_ * r).eval();
+    if (jacobians) {
+      static constexpr int kSizes[4] = {7, 9, 7, 9};
+      for (int b = 0; b < 4; ++b) {
+        if (!jacobians[b]) continue;
+        Eigen::Map<Eigen::Matrix<double, 15, Eigen::Dynamic, Eigen::RowMajor>> J(jacobians[b], 15, kSizes[b]);
+        J = (sqrt_info_ * J).eval();
+      }
+    }
+    return true;
+  }
+
+ private:
+  ceres::AutoDiffCostFunction<ImuResidual, 15, 7, 9, 7, 9> raw_;
   Eigen::Matrix<double, 15, 15> sqrt_info_;
 };
 
@@ -116,8 +140,7 @@ bool PoseManifold::MinusJacobian(const double* x, double* jacobian) const {
 }
 
 ceres::CostFunction* CreateImuFactor(const Preintegration* preintegration) {
-  return new ceres::AutoDiffCostFunction<ImuResidual, 15, 7, 9, 7, 9>(
-      new ImuResidual(preintegration));
+  return new ImuFactor(preintegration);
 }
 
 ProjectionFactor::ProjectionFactor(const Eigen::Vector3d& pt_i, const Eigen::Vector3d& pt_j,
@@ -125,6 +148,18 @@ ProjectionFactor::ProjectionFactor(const Eigen::Vector3d& pt_i, const Eigen::Vec
                                    double sqrt_info)
     : pt_i_(pt_i), pt_j_(pt_j), R_b_c_(q_b_c.toRotationMatrix()), p_b_c_(p_b_c),
       sqrt_info_(sqrt_info) {}
+
+namespace {
+
+// Ambient (2x7) Jacobian from the tangent one (2x6) of a pose block: J6 * PosePlusJacobianPinv,
+// written out (the rotation part is 2 J_θ M^T for M = 2 QuatPlusJacobian).
+void PoseTangentToAmbient(const Eigen::Matrix<double, 2, 6>& J6, const double* x, double* out) {
+  Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(out);
+  J.leftCols<3>() = J6.leftCols<3>();
+  J.rightCols<4>().noalias() = J6.rightCols<3>() * (4.0 * QuatPlusJacobian(x + 3).transpose());
+}
+
+}  // namespace
 
 bool ProjectionFactor::Evaluate(double const* const* parameters, double* residuals,
                                 double** jacobians) const {
@@ -149,16 +184,14 @@ bool ProjectionFactor::Evaluate(double const* const* parameters, double* residua
   if (jacobians[0]) {
     Eigen::Matrix<double, 2, 6> J6;
     J6.leftCols<3>() = reduce * Rcb_Rjt;
-    J6.rightCols<3>() = reduce * Rcb_Rjt * Ri * -Skew(pb_i);
-    Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
-    J = J6 * PosePlusJacobianPinv(parameters[0]);
+    J6.rightCols<3>() = J6.leftCols<3>() * Ri * -Skew(pb_i);
+    PoseTangentToAmbient(J6, parameters[0], jacobians[0]);
   }
   if (jacobians[1]) {
     Eigen::Matrix<double, 2, 6> J6;
     J6.leftCols<3>() = -reduce * Rcb_Rjt;
     J6.rightCols<3>() = reduce * R_b_c_.transpose() * Skew(pb_j);
-    Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[1]);
-    J = J6 * PosePlusJacobianPinv(parameters[1]);
+    PoseTangentToAmbient(J6, parameters[1], jacobians[1]);
   }
   if (jacobians[2]) {
     Eigen::Map<Eigen::Vector2d> J(jacobians[2]);

@@ -190,16 +190,19 @@ bool MarginalizationInfo::Marginalize(std::string* why) {
     }
   }
   terms_.clear();
-  // Dropped 1-D blocks coupled to no other dropped block (inverse depths) have a diagonal
-  // Amm: eliminate them first in O(k n^2), then the rest (poses) by eigen-decomposition.
+  // Dropped 1-D blocks coupled to no other dropped 1-D block (inverse depths: each is tied to
+  // poses only) form a diagonal sub-block: eliminate them first in O(k n^2), then the rest
+  // (the leaving pose and speed/bias) by eigen-decomposition. Their coupling to the dropped
+  // pose is carried by the Schur update of that first step.
   std::vector<int> diag_idx, other_idx;
   {
+    std::vector<int> one_d;  // offsets of dropped 1-D blocks
+    for (const double* p : order)
+      if (dropped[p] && size_of[p] == 1) one_d.push_back(offset[p]);
     std::vector<char> is_diag(m, 0);
-    for (const double* p : order) {
-      if (!dropped[p] || size_of[p] != 1) continue;
-      const int o = offset[p];
+    for (const int o : one_d) {
       bool coupled = false;
-      for (int c = 0; c < m && !coupled; ++c) coupled = c != o && H(o, c) != 0.0;
+      for (const int c : one_d) coupled = coupled || (c != o && H(o, c) != 0.0);
       if (!coupled && H(o, o) > kEigenEps) is_diag[o] = 1;
     }
     for (int i = 0; i < m; ++i) (is_diag[i] ? diag_idx : other_idx).push_back(i);
@@ -258,6 +261,9 @@ bool MarginalizationInfo::Marginalize(std::string* why) {
     if (why) *why = "marginalization: prior is non-finite";
     return false;
   }
+  hessian_.setZero(n, n);
+  hessian_.selfadjointView<Eigen::Lower>().rankUpdate(jacobian_.transpose());
+  hessian_ = hessian_.selfadjointView<Eigen::Lower>();
   return true;
 }
 

@@ -45,7 +45,7 @@ class MarginalizationInfo {
   // The prior, valid after Marginalize().
   const Eigen::MatrixXd& jacobian() const { return jacobian_; }   // rows = cols = tangent dim
   const Eigen::VectorXd& residual() const { return residual_; }
-  Eigen::MatrixXd Hessian() const { return jacobian_.transpose() * jacobian_; }
+  const Eigen::MatrixXd& Hessian() const { return hessian_; }  // J^T J, computed once
   const std::vector<int>& kept_sizes() const { return kept_sizes_; }         // ambient
   const std::vector<int>& kept_tangent_sizes() const { return kept_tangent_; }
   const std::vector<const double*>& kept_addresses() const { return kept_addr_; }
@@ -61,6 +61,7 @@ class MarginalizationInfo {
   std::vector<Eigen::VectorXd> kept_x0_;
   Eigen::MatrixXd jacobian_;
   Eigen::VectorXd residual_;
+  Eigen::MatrixXd hessian_;
   int dropped_dim_ = 0;
 };
 

@@ -54,6 +54,11 @@ struct VioOptions {
   double reprojection_sigma_px = 1.5;  // VINS-Mono sqrt_info = FOCAL_LENGTH / 1.5
   double cauchy_scale = 1.0;        // robust loss on vision (GVINS)
   int max_iterations = 8;           // GVINS
+  // Stop a window solve once an iteration lowers the cost by less than this fraction (Ceres
+  // function_tolerance; its default 1e-6 kept every solve at max_iterations). 1e-4 halves the
+  // iterations (7.8 -> 4.3 per solve on street01) with no loss of accuracy over the 12-run VIO
+  // bench (bench/vio/README.md).
+  double function_tolerance = 1e-4;
   // Wall-clock budget per window solve. 0 (default) = none: the solve is capped by
   // max_iterations only, so a run is reproducible and independent of machine load. A real-time
   // deployment may set GVINS's 0.04 s; results then depend on CPU load.

@@ -115,8 +115,22 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
+  if (fi > 0) {
+    // Eliminate the inverse depths (and only them): every row that holds an eliminated block is
+    // then a 2-row reprojection, so Ceres uses its statically sized Schur kernels. Its own
+    // ordering picks an independent set that may include speed/bias blocks (15-row IMU rows)
+    // and falls back to the fully dynamic eliminator.
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    std::vector<double*> blocks;
+    problem.GetParameterBlocks(&blocks);
+    const double* d0 = inv_depth_.data();
+    const double* d1 = d0 + inv_depth_.size();
+    for (double* b : blocks) ordering->AddElementToGroup(b, (b >= d0 && b < d1) ? 0 : 1);
+    so.linear_solver_ordering = ordering;
+  }
   so.trust_region_strategy_type = ceres::DOGLEG;  // VINS-Mono / GVINS
   so.max_num_iterations = opt_.max_iterations;
+  so.function_tolerance = opt_.function_tolerance;
   if (opt_.max_solver_time_s > 0.0) so.max_solver_time_in_seconds = opt_.max_solver_time_s;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
@@ -254,9 +268,9 @@ double VioEstimator::Impl::PriorGaugeLeak(const MarginalizationInfo& info) const
   }
   const Eigen::MatrixXd U = Eigen::HouseholderQR<Eigen::MatrixXd>(N).householderQ() *
                             Eigen::MatrixXd::Identity(N.rows(), N.cols());
-  const Eigen::MatrixXd& J = info.jacobian();
-  const double h = (J.transpose() * J).norm();
-  return h > 0 ? (J.transpose() * (J * U)).norm() / h : 0.0;
+  const Eigen::MatrixXd& H = info.Hessian();
+  const double h = H.norm();
+  return h > 0 ? (H * U).norm() / h : 0.0;
 }
 
 void VioEstimator::Impl::ComputeNewestCovariance() {
@@ -303,8 +317,21 @@ void VioEstimator::Impl::ComputeNewestCovariance() {
     }
   };
   if (prior_) {
-    std::unique_ptr<ceres::CostFunction> c(CreateMarginalizationFactor(prior_));
-    accumulate(c.get(), prior_blocks_);
+    // The prior's information J^T J in its tangent at x0 (cached by Marginalize). At the
+    // current states the tangent differs from x0's by the rotation moved since, O(1e-3 rad).
+    const Eigen::MatrixXd& Hp = prior_->Hessian();
+    const auto& ts = prior_->kept_tangent_sizes();
+    std::vector<int> poff(ts.size()), woff(ts.size(), -1);
+    for (size_t b = 0, o = 0; b < ts.size(); o += ts[b], ++b) {
+      poff[b] = static_cast<int>(o);
+      bool pose = false;
+      if (!block_index(prior_blocks_[b], &woff[b], &pose)) woff[b] = -1;
+    }
+    for (size_t a = 0; a < ts.size(); ++a) {
+      if (woff[a] < 0) continue;
+      for (size_t b = 0; b < ts.size(); ++b)
+        if (woff[b] >= 0) H.block(woff[a], woff[b], ts[a], ts[b]) += Hp.block(poff[a], poff[b], ts[a], ts[b]);
+    }
   }
   for (int i = 0; i + 1 < n; ++i) {
     if (!pre_[i + 1]) continue;
@@ -313,15 +340,18 @@ void VioEstimator::Impl::ComputeNewestCovariance() {
   }
   const double sqrt_info = opt_.focal_for_info / opt_.reprojection_sigma_px;
   ceres::CauchyLoss cauchy(opt_.cauchy_scale);
+  std::vector<Eigen::Matrix<double, 1, 6>> hpd;
+  std::vector<char> touched(n, 0);
   int fi = 0;
   for (const auto& [id, f] : fm_.features()) {
     if (!fm_.Usable(f)) continue;
     double* d = &inv_depth_[fi++];
     if (f.end_frame() >= n) continue;
-    // Per feature: H_pp += Σ J_p^T J_p - H_pd H_dd^-1 H_dp.
-    std::vector<std::pair<int, Eigen::Matrix<double, 1, 6>>> hpd;
+    // Per feature: H_pp += Σ J_p^T J_p - H_pd H_dd^-1 H_dp, with H_pd summed per state first
+    // (a feature touches each state once, however many of its residuals involve it).
+    hpd.assign(n, Eigen::Matrix<double, 1, 6>::Zero());
+    std::fill(touched.begin(), touched.end(), 0);
     double hdd = 0.0;
-    std::vector<std::pair<int, Eigen::Matrix<double, 2, 6>>> jp_list;
     for (size_t o = 1; o < f.obs.size(); ++o) {
       const int i = f.start_frame, j = i + static_cast<int>(o);
       ProjectionFactor pf(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info);
@@ -342,12 +372,16 @@ void VioEstimator::Impl::ComputeNewestCovariance() {
       H.block<6, 6>(15 * i, 15 * j) += Ai.transpose() * Aj;
       H.block<6, 6>(15 * j, 15 * i) += Aj.transpose() * Ai;
       hdd += Ad.squaredNorm();
-      hpd.emplace_back(i, Ad.transpose() * Ai);
-      hpd.emplace_back(j, Ad.transpose() * Aj);
+      hpd[i] += Ad.transpose() * Ai;
+      hpd[j] += Ad.transpose() * Aj;
+      touched[i] = touched[j] = 1;
     }
     if (hdd <= 1e-12) continue;
-    for (const auto& [a, ha] : hpd)
-      for (const auto& [b, hb] : hpd) H.block<6, 6>(15 * a, 15 * b) -= ha.transpose() * hb / hdd;
+    for (int a = 0; a < n; ++a) {
+      if (!touched[a]) continue;
+      for (int b = 0; b < n; ++b)
+        if (touched[b]) H.block<6, 6>(15 * a, 15 * b) -= hpd[a].transpose() * hpd[b] / hdd;
+    }
   }
   // Gauge: pin position and yaw (about world z, expressed in body tangent) of state 0.
   constexpr double kPin = 1e10;
