@@ -79,11 +79,14 @@ bool ApplyOverride(const std::string& kv, vio::VioOptions* o, std::string* error
       {"max_solver_time_s", &o->max_solver_time_s}, {"acc_n", &o->imu.acc_n}, {"gyr_n", &o->imu.gyr_n},
       {"acc_w", &o->imu.acc_w}, {"gyr_w", &o->imu.gyr_w}, {"init_acc_bias_sigma", &o->init_acc_bias_sigma},
       {"init_max_scale_rel_sigma", &o->init_max_scale_rel_sigma}, {"init_max_speed", &o->init_max_speed},
-      {"init_keyframe_parallax_px", &o->init_keyframe_parallax_px}};
+      {"init_keyframe_parallax_px", &o->init_keyframe_parallax_px},
+      {"first_estimate_delay_s", &o->first_estimate_delay_s}};
   const std::map<std::string, int*> ints = {{"window_size", &o->window_size},
                                             {"keyframe_min_tracks", &o->keyframe_min_tracks},
                                             {"max_iterations", &o->max_iterations}};
+  const std::map<std::string, bool*> flags = {{"first_estimate_jacobians", &o->first_estimate_jacobians}};
   if (auto it = dbl.find(key); it != dbl.end()) *it->second = v;
+  else if (auto ft = flags.find(key); ft != flags.end()) *ft->second = v != 0.0;
   else if (auto jt = ints.find(key); jt != ints.end()) *jt->second = static_cast<int>(v);
   else {
     *error = "--set: unknown key '" + key + "'";

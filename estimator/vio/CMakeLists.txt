@@ -7,6 +7,7 @@ skygvins_add_library(vio
     preintegration.cc
     factors.cc
     marginalization.cc
+    first_estimates.cc
     feature_manager.cc
     feature_tracker.cc
     initial_sfm.cc
@@ -14,6 +15,7 @@ skygvins_add_library(vio
     scale_refinement.cc
     vio_estimator.cc
     window_solver.cc
+    window_first_estimates.cc
     trajectory_metrics.cc
     camera_adapter.cc
   DEPS ${OpenCV_LIBS}

@@ -185,6 +185,7 @@ void VioEstimator::Impl::Reset(const std::string& reason, bool count_as_failure)
   fm_.Clear();
   prior_.reset();
   prior_blocks_.clear();
+  fej_.Clear();
   bias_prior_pending_ = false;
   low_inlier_solves_ = 0;
   for (auto& p : pre_) p.reset();
@@ -296,6 +297,7 @@ void VioEstimator::Impl::ProcessFrame(const Frame& f) {
       return;
     }
     initialized_ = true;
+    fej_from_ns_ = f.t + SecToNs(opt_.first_estimate_delay_s);
     health_.state = VioState::kTracking;
     health_.reasons.clear();
   } else {

@@ -12,6 +12,7 @@
 #include "estimator/vio/factors.h"
 #include "estimator/vio/feature_manager.h"
 #include "estimator/vio/feature_tracker.h"
+#include "estimator/vio/first_estimates.h"
 #include "estimator/vio/marginalization.h"
 #include "estimator/vio/preintegration.h"
 #include "estimator/vio/vio_estimator.h"
@@ -57,6 +58,10 @@ class VioEstimator::Impl {
   void ComputeNewestCovariance();
   bool GaugeObserved() const;
   double PriorGaugeLeak(const MarginalizationInfo& info) const;
+  // `cost` with first-estimate Jacobians on `blocks` when enabled (first_estimates.h).
+  ceres::CostFunction* Fej(ceres::CostFunction* cost, const std::vector<double*>& blocks) const;
+  void RecordFirstEstimates(const std::vector<const double*>& leaving,
+                            const std::unordered_map<const double*, double*>& shift);
 
   VioOptions opt_;
   bool options_ok_ = false;
@@ -84,6 +89,8 @@ class VioEstimator::Impl {
   std::vector<double> inv_depth_;
   std::shared_ptr<MarginalizationInfo> prior_;
   std::vector<double*> prior_blocks_;
+  FirstEstimates fej_;  // first estimates of the prior's blocks (opt_.first_estimate_jacobians)
+  TimeNs fej_from_ns_ = 0;  // first estimates are recorded from this frame time on
   int last_tracked_count_ = 0;
   // The initial accelerometer-bias prior (opt_.init_acc_bias_sigma) is still a separate factor
   // on state 0; it moves into prior_ at the first marginalization of the oldest state.

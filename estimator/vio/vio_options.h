@@ -80,6 +80,11 @@ struct VioOptions {
   // Keyframe parallax while initializing (0 = keyframe_parallax_px): a larger value spreads
   // the initial window over more time, so that the alignment sees more acceleration.
   double init_keyframe_parallax_px = 0.0;
+  // First-estimate Jacobians (first_estimates.h) for every factor on a block of the prior.
+  bool first_estimate_jacobians = false;
+  // ... from this long after (re)initialization on: until then the window is still correcting
+  // the alignment's scale and tilt, and first estimates taken there would freeze their errors.
+  double first_estimate_delay_s = 0.0;
   bool compute_covariance = true;   // pose covariance of the newest keyframe after every solve
   // Camera extrinsics: camera in body (IMU) frame.
   Eigen::Quaterniond q_b_c = Eigen::Quaterniond::Identity();

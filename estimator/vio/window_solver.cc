@@ -92,8 +92,9 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
                              nullptr, sb_par_[0].data());
   for (int i = 0; i < k; ++i) {
     if (!pre_[i + 1] || pre_[i + 1]->sum_dt() > 10.0) continue;  // VINS-Mono skips > 10 s
-    problem.AddResidualBlock(CreateImuFactor(pre_[i + 1].get()), nullptr, pose_par_[i].data(),
-                             sb_par_[i].data(), pose_par_[i + 1].data(), sb_par_[i + 1].data());
+    const std::vector<double*> blocks = {pose_par_[i].data(), sb_par_[i].data(), pose_par_[i + 1].data(),
+                                         sb_par_[i + 1].data()};
+    problem.AddResidualBlock(Fej(CreateImuFactor(pre_[i + 1].get()), blocks), nullptr, blocks);
   }
   const double sqrt_info = opt_.focal_for_info / opt_.reprojection_sigma_px;
   int fi = 0;
@@ -104,7 +105,8 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
     const int i = f.start_frame;
     for (size_t o = 1; o < f.obs.size(); ++o) {
       const int j = i + static_cast<int>(o);
-      problem.AddResidualBlock(new ProjectionFactor(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info),
+      problem.AddResidualBlock(Fej(new ProjectionFactor(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info),
+                                   {pose_par_[i].data(), pose_par_[j].data(), d}),
                                &cauchy, pose_par_[i].data(), pose_par_[j].data(), d);
     }
   }
@@ -182,7 +184,9 @@ void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
       bias_prior_pending_ = false;
     }
     if (pre_[1] && pre_[1]->sum_dt() < 10.0)
-      info->AddResidualBlock(CreateImuFactor(pre_[1].get()), nullptr,
+      info->AddResidualBlock(Fej(CreateImuFactor(pre_[1].get()),
+                                 {pose_par_[0].data(), sb_par_[0].data(), pose_par_[1].data(), sb_par_[1].data()}),
+                             nullptr,
                              {pose_par_[0].data(), sb_par_[0].data(), pose_par_[1].data(), sb_par_[1].data()},
                              {0, 1});
     const double sqrt_info = opt_.focal_for_info / opt_.reprojection_sigma_px;
@@ -192,7 +196,8 @@ void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
       double* d = &inv_depth_[fi++];
       if (f.start_frame != 0) continue;
       for (size_t o = 1; o < f.obs.size(); ++o)
-        info->AddResidualBlock(new ProjectionFactor(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info),
+        info->AddResidualBlock(Fej(new ProjectionFactor(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info),
+                                   {pose_par_[0].data(), pose_par_[o].data(), d}),
                                new ceres::CauchyLoss(opt_.cauchy_scale),
                                {pose_par_[0].data(), pose_par_[o].data(), d}, {0, 2});
     }
@@ -224,10 +229,15 @@ void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
     health_.reasons.push_back("marginalization failed, prior dropped: " + why);
     prior_.reset();
     prior_blocks_.clear();
+    fej_.Clear();
     return;
   }
   prior_blocks_ = info->KeptBlocks(shift);
   prior_ = info;
+  RecordFirstEstimates(kind == MarginalizationKind::kOldest
+                           ? std::vector<const double*>{pose_par_[0].data(), sb_par_[0].data()}
+                           : std::vector<const double*>{pose_par_[N_ - 1].data(), sb_par_[N_ - 1].data()},
+                       shift);
   if (!GaugeObserved()) health_.prior_gauge_leak = PriorGaugeLeak(*prior_);
 }
 

@@ -20,3 +20,4 @@ skygvins_add_test(vio_marginalization_gauge_test SOURCES marginalization_gauge_t
                   LABELS unit TIMEOUT 120)
 skygvins_add_test(vio_feature_tracker_test SOURCES feature_tracker_test.cc DEPS skygvins::vio LABELS unit TIMEOUT 120)
 skygvins_add_test(vio_scale_refinement_test SOURCES scale_refinement_test.cc DEPS skygvins::vio LABELS unit TIMEOUT 60)
+skygvins_add_test(vio_first_estimates_test SOURCES first_estimates_test.cc DEPS skygvins::vio LABELS unit TIMEOUT 60)

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "estimator/vio/factors.h"
+#include "estimator/vio/first_estimates.h"
 #include "estimator/vio/marginalization.h"
 #include "estimator/vio/preintegration.h"
 #include "tests/estimator/vio/synthetic_scene.h"
@@ -263,6 +264,61 @@ TEST(MarginalizationGauge, AnAbsolutePositionLeavesOnlyYawAboutIt) {
   }
   const Eigen::VectorXd yaw = N.col(3).normalized();
   EXPECT_LT(std::abs(yaw.dot(H * yaw)), 1e-6);
+}
+
+// After the oldest state left, the next solve moves the kept states; the remaining factors are then
+// linearized at new values while the prior keeps its Jacobian at the old ones. Without first-estimate
+// Jacobians the sum observes yaw, which no measurement does (spurious information, the classic
+// inconsistency of a sliding-window prior); with them it stays free. Translations stay free either way
+// (no Jacobian depends on them). Only positions and velocities move, so the prior's own Jacobian in
+// the current tangent is exactly its J0 and the comparison is about the other factors alone.
+TEST(MarginalizationGauge, FirstEstimateJacobiansKeepYawFreeAfterTheStatesMove) {
+  double fourth[2] = {0.0, 0.0};
+  for (bool use_fej : {false, true}) {
+    Window w = MakeWindow(6, 0.5, 3);
+    auto prior = std::make_shared<MarginalizationInfo>();
+    AddWindow(w, Scope::kOldestOnly, prior.get());
+    std::string why;
+    ASSERT_TRUE(prior->Marginalize(&why)) << why;
+    FirstEstimates fej;
+    for (size_t b = 0; b < prior->kept_addresses().size(); ++b)
+      fej.Record(prior->kept_addresses()[b], prior->kept_values()[b].data(), prior->kept_sizes()[b]);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> noise(0.0, 0.05);  // 5 cm, 5 cm/s
+    for (size_t k = 1; k < w.pose.size(); ++k)
+      for (int i = 0; i < 3; ++i) {
+        w.pose[k][i] += noise(rng);
+        w.sb[k][i] += noise(rng);
+      }
+    auto wrap = [&](ceres::CostFunction* c, const std::vector<double*>& blocks) {
+      return use_fej ? fej.Wrap(c, blocks) : c;
+    };
+    MarginalizationInfo all;  // prior + the factors on states 1..5, depths eliminated
+    all.AddResidualBlock(CreateMarginalizationFactor(prior), nullptr, prior->KeptBlocks({}), {});
+    for (size_t k = 1; k + 1 < w.pose.size(); ++k) {
+      const std::vector<double*> blocks = {w.pose[k].data(), w.sb[k].data(), w.pose[k + 1].data(), w.sb[k + 1].data()};
+      all.AddResidualBlock(wrap(CreateImuFactor(w.pre[k].get()), blocks), nullptr, blocks, {});
+    }
+    for (Feature& f : w.features) {
+      if (f.anchor == 0) continue;
+      for (const auto& [j, pt] : f.others) {
+        const std::vector<double*> blocks = {w.pose[f.anchor].data(), w.pose[j].data(), &f.inv_depth};
+        all.AddResidualBlock(wrap(new ProjectionFactor(f.pt_anchor, pt, w.q_b_c, w.p_b_c, w.sqrt_info), blocks),
+                             new ceres::CauchyLoss(1.0), blocks, {2});
+      }
+    }
+    ASSERT_TRUE(all.Marginalize(&why)) << why;
+    ASSERT_EQ(all.tangent_dim(), 5 * 15);
+    const Spectrum s = ScaledSpectrum(all.Hessian());
+    const double top = s.eigenvalues(s.eigenvalues.size() - 1);
+    fourth[use_fej] = s.eigenvalues(3) / top;
+    std::printf("%s: scaled eigenvalues / largest %.3g %.3g %.3g %.3g | %.3g\n", use_fej ? "FEJ" : "no FEJ",
+                s.eigenvalues(0) / top, s.eigenvalues(1) / top, s.eigenvalues(2) / top, s.eigenvalues(3) / top,
+                s.eigenvalues(4) / top);
+    EXPECT_LT(s.eigenvalues(2) / top, kZero) << "translations are free";
+  }
+  EXPECT_GT(fourth[0], kZero) << "without FEJ the moved states observe yaw (negative control)";
+  EXPECT_LT(fourth[1], kZero) << "with FEJ yaw stays free";
 }
 
 }  // namespace

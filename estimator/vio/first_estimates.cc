@@ -1,0 +1,89 @@
+#include "estimator/vio/first_estimates.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <memory>
+
+#include "estimator/vio/factors.h"
+
+namespace skygvins::vio {
+namespace {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+class FirstEstimateCost final : public ceres::CostFunction {
+ public:
+  // fej[b]: first estimate of block b (empty: evaluate at the current value).
+  FirstEstimateCost(ceres::CostFunction* inner, std::vector<std::vector<double>> fej)
+      : inner_(inner), fej_(std::move(fej)) {
+    *mutable_parameter_block_sizes() = inner_->parameter_block_sizes();
+    set_num_residuals(inner_->num_residuals());
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    if (!inner_->Evaluate(parameters, residuals, nullptr)) return false;
+    if (!jacobians) return true;
+    const auto& sizes = parameter_block_sizes();
+    const size_t nb = sizes.size();
+    std::vector<const double*> at(parameters, parameters + nb);
+    for (size_t b = 0; b < nb; ++b)
+      if (!fej_[b].empty()) at[b] = fej_[b].data();
+    std::vector<double> scratch(num_residuals());
+    if (!inner_->Evaluate(at.data(), scratch.data(), jacobians)) return false;
+    // A pose Jacobian came out in the ambient coordinates of the first estimate x0; Ceres
+    // multiplies it by the plus-Jacobian at the current x. Hand it J(x0) Plus(x0) Plus(x)^+,
+    // so that the tangent Jacobian Ceres sees is the one at x0.
+    for (size_t b = 0; b < nb; ++b) {
+      if (!jacobians[b] || fej_[b].empty() || sizes[b] != 7) continue;
+      Eigen::Map<RowMatrix> J(jacobians[b], num_residuals(), 7);
+      const RowMatrix Jt = J * PosePlusJacobian(fej_[b].data());
+      J = Jt * PosePlusJacobianPinv(parameters[b]);
+    }
+    return true;
+  }
+
+ private:
+  std::unique_ptr<ceres::CostFunction> inner_;
+  std::vector<std::vector<double>> fej_;
+};
+
+}  // namespace
+
+const double* FirstEstimates::Find(const double* block) const {
+  auto it = values_.find(block);
+  return it == values_.end() ? nullptr : it->second.data();
+}
+
+void FirstEstimates::Record(const double* block, const double* value, int size) {
+  if (!values_.count(block)) values_[block] = std::vector<double>(value, value + size);
+}
+
+void FirstEstimates::Slide(const std::vector<const double*>& leaving,
+                           const std::unordered_map<const double*, double*>& shift) {
+  std::unordered_map<const double*, std::vector<double>> moved;
+  for (auto& [block, value] : values_) {
+    if (std::find(leaving.begin(), leaving.end(), block) != leaving.end()) continue;
+    auto it = shift.find(block);
+    moved[it != shift.end() ? it->second : block] = std::move(value);
+  }
+  values_ = std::move(moved);
+}
+
+ceres::CostFunction* FirstEstimates::Wrap(ceres::CostFunction* cost,
+                                          const std::vector<double*>& blocks) const {
+  std::vector<std::vector<double>> fej(blocks.size());
+  bool any = false;
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    auto it = values_.find(blocks[b]);
+    if (it == values_.end()) continue;
+    fej[b] = it->second;
+    any = true;
+  }
+  if (!any) return cost;
+  return new FirstEstimateCost(cost, std::move(fej));
+}
+
+}  // namespace skygvins::vio
