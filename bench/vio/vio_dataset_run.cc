@@ -1,6 +1,8 @@
 #include "bench/vio/vio_dataset_run.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <ctime>
 #include <map>
@@ -34,6 +36,16 @@ bool TruthAt(const std::vector<dataset::StampedPose>& gt, TimeNs t, Eigen::Vecto
   const double r = static_cast<double>(t - a.t_ns) / static_cast<double>(it->t_ns - a.t_ns);
   *p = (1 - r) * a.p + r * it->p;
   return true;
+}
+
+// Largest 1-sigma (deg) of the rotation covariance (body tangent, rows 3..5 of a pose covariance)
+// across the directions that tilt the body against gravity, i.e. orthogonal to the body's up axis.
+double TiltSigmaDeg(const Eigen::Quaterniond& q_w_b, const Eigen::Matrix<double, 6, 6>& cov) {
+  const Eigen::Vector3d u = q_w_b.conjugate() * Eigen::Vector3d::UnitZ();
+  const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - u * u.transpose();
+  const Eigen::Matrix3d C = P * cov.bottomRightCorner<3, 3>() * P;
+  const double max_var = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(0.5 * (C + C.transpose())).eigenvalues()(2);
+  return std::sqrt(std::max(max_var, 0.0)) * 180.0 / M_PI;
 }
 
 }  // namespace
@@ -161,6 +173,7 @@ RunReport RunVio(const dataset::Dataset& data, const RunConfig& config) {
         const auto st = est.NewestState();
         rep.trajectory.push_back({st->t_ns, st->p_w_b, st->q_w_b});
         rep.states.push_back(*st);
+        rep.tilt_sigma_deg.push_back(TiltSigmaDeg(st->q_w_b, est.LatestPose().cov));
       }
     }
   }

@@ -21,6 +21,7 @@ struct RunReport {
   std::string error;
   std::vector<dataset::StampedPose> trajectory;  // newest window state after every frame
   std::vector<vio::WindowState> states;          // the same states with velocity and biases
+  std::vector<double> tilt_sigma_deg;  // per state: roll/pitch 1-sigma the window claims (LatestPose)
   std::vector<vio::SolveTiming> timings;
   vio::VioHealth health;
   double data_seconds = 0.0;   // span of the fed data

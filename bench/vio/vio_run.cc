@@ -59,10 +59,13 @@ int main(int argc, char** argv) {
   if (!states_path.empty()) {
     // Newest state after every frame: velocity and biases, to compare with imu_bias_truth.csv.
     std::ofstream f(states_path);
-    f << "t_ns,vx,vy,vz,ba_x,ba_y,ba_z,bg_x,bg_y,bg_z\n";
-    for (const auto& s : rep.states)
+    f << "t_ns,vx,vy,vz,ba_x,ba_y,ba_z,bg_x,bg_y,bg_z,tilt_sigma_deg\n";
+    for (size_t i = 0; i < rep.states.size(); ++i) {
+      const auto& s = rep.states[i];
       f << s.t_ns << ',' << s.v_w.x() << ',' << s.v_w.y() << ',' << s.v_w.z() << ',' << s.ba.x() << ',' << s.ba.y()
-        << ',' << s.ba.z() << ',' << s.bg.x() << ',' << s.bg.y() << ',' << s.bg.z() << '\n';
+        << ',' << s.ba.z() << ',' << s.bg.x() << ',' << s.bg.y() << ',' << s.bg.z() << ',' << rep.tilt_sigma_deg[i]
+        << '\n';
+    }
     if (!f) {
       std::cerr << "vio_run: cannot write " << states_path << "\n";
       return 1;

@@ -60,6 +60,8 @@ class VioEstimator::Impl {
   double PriorGaugeLeak(const MarginalizationInfo& info) const;
   // `cost` with first-estimate Jacobians on `blocks` when enabled (first_estimates.h).
   ceres::CostFunction* Fej(ceres::CostFunction* cost, const std::vector<double*>& blocks) const;
+  // Where a block's Jacobians are evaluated: its first estimate when enabled and recorded, else itself.
+  const double* FejPoint(const double* block) const;
   void RecordFirstEstimates(const std::vector<const double*>& leaving,
                             const std::unordered_map<const double*, double*>& shift);
 

@@ -9,6 +9,11 @@ ceres::CostFunction* VioEstimator::Impl::Fej(ceres::CostFunction* cost,
   return opt_.first_estimate_jacobians ? fej_.Wrap(cost, blocks) : cost;
 }
 
+const double* VioEstimator::Impl::FejPoint(const double* block) const {
+  const double* first = opt_.first_estimate_jacobians ? fej_.Find(block) : nullptr;
+  return first ? first : block;
+}
+
 void VioEstimator::Impl::RecordFirstEstimates(const std::vector<const double*>& leaving,
                                               const std::unordered_map<const double*, double*>& shift) {
   if (!opt_.first_estimate_jacobians || !prior_) return;

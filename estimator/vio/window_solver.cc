@@ -318,8 +318,10 @@ void VioEstimator::Impl::ComputeNewestCovariance() {
   }
   for (int i = 0; i + 1 < n; ++i) {
     if (!pre_[i + 1]) continue;
-    std::unique_ptr<ceres::CostFunction> c(CreateImuFactor(pre_[i + 1].get()));
-    accumulate(c.get(), {pose_par_[i].data(), sb_par_[i].data(), pose_par_[i + 1].data(), sb_par_[i + 1].data()});
+    const std::vector<double*> blocks = {pose_par_[i].data(), sb_par_[i].data(), pose_par_[i + 1].data(),
+                                         sb_par_[i + 1].data()};
+    std::unique_ptr<ceres::CostFunction> c(Fej(CreateImuFactor(pre_[i + 1].get()), blocks));
+    accumulate(c.get(), blocks);
   }
   const double sqrt_info = opt_.focal_for_info / opt_.reprojection_sigma_px;
   ceres::CauchyLoss cauchy(opt_.cauchy_scale);
@@ -335,7 +337,7 @@ void VioEstimator::Impl::ComputeNewestCovariance() {
     for (size_t o = 1; o < f.obs.size(); ++o) {
       const int i = f.start_frame, j = i + static_cast<int>(o);
       ProjectionFactor pf(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info);
-      const double* params[3] = {pose_par_[i].data(), pose_par_[j].data(), d};
+      const double* params[3] = {FejPoint(pose_par_[i].data()), FejPoint(pose_par_[j].data()), d};
       Eigen::Matrix<double, 2, 7, Eigen::RowMajor> Ji, Jj;
       Eigen::Vector2d Jd, r;
       double* jac[3] = {Ji.data(), Jj.data(), Jd.data()};
@@ -343,8 +345,8 @@ void VioEstimator::Impl::ComputeNewestCovariance() {
       double rho[3];
       cauchy.Evaluate(r.squaredNorm(), rho);
       const double w = std::sqrt(std::max(rho[1], 0.0));
-      const Eigen::Matrix<double, 2, 6> Ai = w * Ji * PosePlusJacobian(pose_par_[i].data());
-      const Eigen::Matrix<double, 2, 6> Aj = w * Jj * PosePlusJacobian(pose_par_[j].data());
+      const Eigen::Matrix<double, 2, 6> Ai = w * Ji * PosePlusJacobian(params[0]);
+      const Eigen::Matrix<double, 2, 6> Aj = w * Jj * PosePlusJacobian(params[1]);
       const Eigen::Vector2d Ad = w * Jd;
       if (!Ai.allFinite() || !Aj.allFinite() || !Ad.allFinite()) continue;
       H.block<6, 6>(15 * i, 15 * i) += Ai.transpose() * Ai;
