@@ -92,7 +92,9 @@ bool ApplyOverride(const std::string& kv, vio::VioOptions* o, std::string* error
       {"acc_w", &o->imu.acc_w}, {"gyr_w", &o->imu.gyr_w}, {"init_acc_bias_sigma", &o->init_acc_bias_sigma},
       {"init_max_scale_rel_sigma", &o->init_max_scale_rel_sigma}, {"init_max_speed", &o->init_max_speed},
       {"init_keyframe_parallax_px", &o->init_keyframe_parallax_px},
-      {"first_estimate_delay_s", &o->first_estimate_delay_s}};
+      {"first_estimate_delay_s", &o->first_estimate_delay_s},
+      {"first_estimate_max_rotation_deg", &o->first_estimate_max_rotation_deg},
+      {"first_estimate_max_velocity", &o->first_estimate_max_velocity}};
   const std::map<std::string, int*> ints = {{"window_size", &o->window_size},
                                             {"keyframe_min_tracks", &o->keyframe_min_tracks},
                                             {"max_iterations", &o->max_iterations}};

@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <memory>
 
@@ -59,6 +60,22 @@ const double* FirstEstimates::Find(const double* block) const {
 
 void FirstEstimates::Record(const double* block, const double* value, int size) {
   if (!values_.count(block)) values_[block] = std::vector<double>(value, value + size);
+}
+
+bool FirstEstimates::RelinearizeIfFar(const double* block, const double* value, int size,
+                                      double max_rotation_rad, double max_velocity) {
+  auto it = values_.find(block);
+  if (it == values_.end() || static_cast<int>(it->second.size()) != size) return false;
+  const std::vector<double>& x0 = it->second;
+  bool far = false;
+  if (size == 7 && max_rotation_rad > 0) {
+    const Eigen::Quaterniond q0(x0[6], x0[3], x0[4], x0[5]), q(value[6], value[3], value[4], value[5]);
+    far = q0.angularDistance(q) > max_rotation_rad;
+  } else if (size == 9 && max_velocity > 0) {
+    far = (Eigen::Vector3d(value[0], value[1], value[2]) - Eigen::Vector3d(x0[0], x0[1], x0[2])).norm() > max_velocity;
+  }
+  if (far) it->second.assign(value, value + size);
+  return far;
 }
 
 void FirstEstimates::Slide(const std::vector<const double*>& leaving,

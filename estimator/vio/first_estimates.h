@@ -29,6 +29,11 @@ class FirstEstimates {
   // (addresses not in it stay), as MarginalizationInfo::KeptBlocks.
   void Slide(const std::vector<const double*>& leaving,
              const std::unordered_map<const double*, double*>& shift);
+  // Replaces the first estimate of `block` by `value` when they differ by more than
+  // `max_rotation_rad` (pose blocks: the angle between the quaternions) or `max_velocity`
+  // (speed-bias blocks: |v - v0|); a limit <= 0 never replaces. Returns true if replaced.
+  bool RelinearizeIfFar(const double* block, const double* value, int size, double max_rotation_rad,
+                        double max_velocity);
   void Clear() { values_.clear(); }
   int size() const { return static_cast<int>(values_.size()); }
 

@@ -66,6 +66,10 @@ bool VioOptions::IsValid(std::string* why) const {
     return fail("init_keyframe_parallax_px", init_keyframe_parallax_px, "needs >= 0 (0 = keyframe_parallax_px)");
   if (!(first_estimate_delay_s >= 0) || !std::isfinite(first_estimate_delay_s))
     return fail("first_estimate_delay_s", first_estimate_delay_s, "needs >= 0");
+  if (!(first_estimate_max_rotation_deg >= 0) || !std::isfinite(first_estimate_max_rotation_deg))
+    return fail("first_estimate_max_rotation_deg", first_estimate_max_rotation_deg, "needs >= 0 (0 = never)");
+  if (!(first_estimate_max_velocity >= 0) || !std::isfinite(first_estimate_max_velocity))
+    return fail("first_estimate_max_velocity", first_estimate_max_velocity, "needs >= 0 (0 = never)");
   if (!Positive(init_max_speed)) return fail("init_max_speed", init_max_speed, "needs > 0");
   if (!(init_min_acc_excitation >= 0)) return fail("init_min_acc_excitation", init_min_acc_excitation, "needs >= 0");
   if (!q_b_c.coeffs().allFinite() || std::abs(q_b_c.norm() - 1.0) > 1e-6)

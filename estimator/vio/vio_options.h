@@ -85,6 +85,9 @@ struct VioOptions {
   // ... from this long after (re)initialization on: until then the window is still correcting
   // the alignment's scale and tilt, and first estimates taken there would freeze their errors.
   double first_estimate_delay_s = 0.0;
+  // ... and re-taken for a block whose estimate has moved further than this from it (0 = never).
+  double first_estimate_max_rotation_deg = 0.0;
+  double first_estimate_max_velocity = 0.0;  // m/s
   bool compute_covariance = true;   // pose covariance of the newest keyframe after every solve
   // Camera extrinsics: camera in body (IMU) frame.
   Eigen::Quaterniond q_b_c = Eigen::Quaterniond::Identity();

@@ -1,5 +1,7 @@
 // First-estimate Jacobians of the window (first_estimates.h): which blocks have one, and the
 // wrapping of the window's factors.
+#include <cmath>
+
 #include "estimator/vio/vio_estimator_impl.h"
 
 namespace skygvins::vio {
@@ -25,7 +27,11 @@ void VioEstimator::Impl::RecordFirstEstimates(const std::vector<const double*>& 
   for (size_t b = 0; b < kept.size(); ++b) {
     bool own = false;
     for (int i = 0; i <= N_ && !own; ++i) own = kept[b] == pose_par_[i].data() || kept[b] == sb_par_[i].data();
-    if (own) fej_.Record(kept[b], prior_->kept_values()[b].data(), prior_->kept_sizes()[b]);
+    if (!own) continue;
+    const double* x = prior_->kept_values()[b].data();
+    if (!fej_.RelinearizeIfFar(kept[b], x, prior_->kept_sizes()[b], opt_.first_estimate_max_rotation_deg * M_PI / 180.0,
+                               opt_.first_estimate_max_velocity))
+      fej_.Record(kept[b], x, prior_->kept_sizes()[b]);
   }
 }
 

@@ -105,5 +105,31 @@ TEST(FirstEstimates, KeepsTheFirstValueAndFollowsTheSlide) {
   EXPECT_EQ(fej.size(), 0);
 }
 
+TEST(FirstEstimates, RelinearizesOnlyBlocksThatMovedBeyondTheLimit) {
+  const std::array<double, 7> x0 = Pose(Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity());
+  std::array<double, 7> pose = x0;
+  std::array<double, 9> sb{}, sb0{};
+  FirstEstimates fej;
+  fej.Record(pose.data(), x0.data(), 7);
+  fej.Record(sb.data(), sb0.data(), 9);
+  const double limit = 0.01;  // rad
+  const auto near = Pose(Eigen::Vector3d(5, 0, 0), Eigen::Quaterniond(Eigen::AngleAxisd(0.009, Eigen::Vector3d::UnitX())));
+  EXPECT_FALSE(fej.RelinearizeIfFar(pose.data(), near.data(), 7, limit, 0.1));
+  EXPECT_EQ(fej.Find(pose.data())[6], 1.0);
+  const auto far = Pose(Eigen::Vector3d::Zero(), Eigen::Quaterniond(Eigen::AngleAxisd(0.011, Eigen::Vector3d::UnitX())));
+  EXPECT_TRUE(fej.RelinearizeIfFar(pose.data(), far.data(), 7, limit, 0.1));
+  EXPECT_EQ(fej.Find(pose.data())[3], far[3]);
+  std::array<double, 9> moved{};
+  moved[1] = 0.09;
+  EXPECT_FALSE(fej.RelinearizeIfFar(sb.data(), moved.data(), 9, limit, 0.1));
+  moved[1] = 0.11;
+  EXPECT_FALSE(fej.RelinearizeIfFar(sb.data(), moved.data(), 9, limit, 0.0)) << "0 = never";
+  EXPECT_TRUE(fej.RelinearizeIfFar(sb.data(), moved.data(), 9, limit, 0.1));
+  EXPECT_EQ(fej.Find(sb.data())[1], 0.11);
+  std::array<double, 9> unknown{};
+  EXPECT_FALSE(fej.RelinearizeIfFar(unknown.data(), moved.data(), 9, limit, 0.1));
+  EXPECT_EQ(fej.Find(unknown.data()), nullptr);
+}
+
 }  // namespace
 }  // namespace skygvins::vio
