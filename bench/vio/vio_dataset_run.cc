@@ -1,6 +1,8 @@
 #include "bench/vio/vio_dataset_run.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <ctime>
 #include <map>
@@ -34,6 +36,16 @@ bool TruthAt(const std::vector<dataset::StampedPose>& gt, TimeNs t, Eigen::Vecto
   const double r = static_cast<double>(t - a.t_ns) / static_cast<double>(it->t_ns - a.t_ns);
   *p = (1 - r) * a.p + r * it->p;
   return true;
+}
+
+// Largest 1-sigma (deg) of the rotation covariance (body tangent, rows 3..5 of a pose covariance)
+// across the directions that tilt the body against gravity, i.e. orthogonal to the body's up axis.
+double TiltSigmaDeg(const Eigen::Quaterniond& q_w_b, const Eigen::Matrix<double, 6, 6>& cov) {
+  const Eigen::Vector3d u = q_w_b.conjugate() * Eigen::Vector3d::UnitZ();
+  const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - u * u.transpose();
+  const Eigen::Matrix3d C = P * cov.bottomRightCorner<3, 3>() * P;
+  const double max_var = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(0.5 * (C + C.transpose())).eigenvalues()(2);
+  return std::sqrt(std::max(max_var, 0.0)) * 180.0 / M_PI;
 }
 
 }  // namespace
@@ -80,11 +92,16 @@ bool ApplyOverride(const std::string& kv, vio::VioOptions* o, std::string* error
       {"acc_w", &o->imu.acc_w}, {"gyr_w", &o->imu.gyr_w}, {"init_acc_bias_sigma", &o->init_acc_bias_sigma},
       {"init_max_scale_rel_sigma", &o->init_max_scale_rel_sigma}, {"init_max_speed", &o->init_max_speed},
       {"init_keyframe_parallax_px", &o->init_keyframe_parallax_px},
-      {"function_tolerance", &o->function_tolerance}};
+      {"function_tolerance", &o->function_tolerance},
+      {"first_estimate_delay_s", &o->first_estimate_delay_s},
+      {"first_estimate_max_rotation_deg", &o->first_estimate_max_rotation_deg},
+      {"first_estimate_max_velocity", &o->first_estimate_max_velocity}};
   const std::map<std::string, int*> ints = {{"window_size", &o->window_size},
                                             {"keyframe_min_tracks", &o->keyframe_min_tracks},
                                             {"max_iterations", &o->max_iterations}};
+  const std::map<std::string, bool*> flags = {{"first_estimate_jacobians", &o->first_estimate_jacobians}};
   if (auto it = dbl.find(key); it != dbl.end()) *it->second = v;
+  else if (auto ft = flags.find(key); ft != flags.end()) *ft->second = v != 0.0;
   else if (auto jt = ints.find(key); jt != ints.end()) *jt->second = static_cast<int>(v);
   else {
     *error = "--set: unknown key '" + key + "'";
@@ -159,6 +176,7 @@ RunReport RunVio(const dataset::Dataset& data, const RunConfig& config) {
         const auto st = est.NewestState();
         rep.trajectory.push_back({st->t_ns, st->p_w_b, st->q_w_b});
         rep.states.push_back(*st);
+        rep.tilt_sigma_deg.push_back(TiltSigmaDeg(st->q_w_b, est.LatestPose().cov));
       }
     }
   }

@@ -92,8 +92,9 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
                              nullptr, sb_par_[0].data());
   for (int i = 0; i < k; ++i) {
     if (!pre_[i + 1] || pre_[i + 1]->sum_dt() > 10.0) continue;  // VINS-Mono skips > 10 s
-    problem.AddResidualBlock(CreateImuFactor(pre_[i + 1].get()), nullptr, pose_par_[i].data(),
-                             sb_par_[i].data(), pose_par_[i + 1].data(), sb_par_[i + 1].data());
+    const std::vector<double*> blocks = {pose_par_[i].data(), sb_par_[i].data(), pose_par_[i + 1].data(),
+                                         sb_par_[i + 1].data()};
+    problem.AddResidualBlock(Fej(CreateImuFactor(pre_[i + 1].get()), blocks), nullptr, blocks);
   }
   const double sqrt_info = opt_.focal_for_info / opt_.reprojection_sigma_px;
   int fi = 0;
@@ -104,7 +105,8 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
     const int i = f.start_frame;
     for (size_t o = 1; o < f.obs.size(); ++o) {
       const int j = i + static_cast<int>(o);
-      problem.AddResidualBlock(new ProjectionFactor(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info),
+      problem.AddResidualBlock(Fej(new ProjectionFactor(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info),
+                                   {pose_par_[i].data(), pose_par_[j].data(), d}),
                                &cauchy, pose_par_[i].data(), pose_par_[j].data(), d);
     }
   }
@@ -196,7 +198,9 @@ void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
       bias_prior_pending_ = false;
     }
     if (pre_[1] && pre_[1]->sum_dt() < 10.0)
-      info->AddResidualBlock(CreateImuFactor(pre_[1].get()), nullptr,
+      info->AddResidualBlock(Fej(CreateImuFactor(pre_[1].get()),
+                                 {pose_par_[0].data(), sb_par_[0].data(), pose_par_[1].data(), sb_par_[1].data()}),
+                             nullptr,
                              {pose_par_[0].data(), sb_par_[0].data(), pose_par_[1].data(), sb_par_[1].data()},
                              {0, 1});
     const double sqrt_info = opt_.focal_for_info / opt_.reprojection_sigma_px;
@@ -206,7 +210,8 @@ void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
       double* d = &inv_depth_[fi++];
       if (f.start_frame != 0) continue;
       for (size_t o = 1; o < f.obs.size(); ++o)
-        info->AddResidualBlock(new ProjectionFactor(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info),
+        info->AddResidualBlock(Fej(new ProjectionFactor(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info),
+                                   {pose_par_[0].data(), pose_par_[o].data(), d}),
                                new ceres::CauchyLoss(opt_.cauchy_scale),
                                {pose_par_[0].data(), pose_par_[o].data(), d}, {0, 2});
     }
@@ -238,10 +243,15 @@ void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
     health_.reasons.push_back("marginalization failed, prior dropped: " + why);
     prior_.reset();
     prior_blocks_.clear();
+    fej_.Clear();
     return;
   }
   prior_blocks_ = info->KeptBlocks(shift);
   prior_ = info;
+  RecordFirstEstimates(kind == MarginalizationKind::kOldest
+                           ? std::vector<const double*>{pose_par_[0].data(), sb_par_[0].data()}
+                           : std::vector<const double*>{pose_par_[N_ - 1].data(), sb_par_[N_ - 1].data()},
+                       shift);
   if (!GaugeObserved()) health_.prior_gauge_leak = PriorGaugeLeak(*prior_);
 }
 
@@ -335,8 +345,10 @@ void VioEstimator::Impl::ComputeNewestCovariance() {
   }
   for (int i = 0; i + 1 < n; ++i) {
     if (!pre_[i + 1]) continue;
-    std::unique_ptr<ceres::CostFunction> c(CreateImuFactor(pre_[i + 1].get()));
-    accumulate(c.get(), {pose_par_[i].data(), sb_par_[i].data(), pose_par_[i + 1].data(), sb_par_[i + 1].data()});
+    const std::vector<double*> blocks = {pose_par_[i].data(), sb_par_[i].data(), pose_par_[i + 1].data(),
+                                         sb_par_[i + 1].data()};
+    std::unique_ptr<ceres::CostFunction> c(Fej(CreateImuFactor(pre_[i + 1].get()), blocks));
+    accumulate(c.get(), blocks);
   }
   const double sqrt_info = opt_.focal_for_info / opt_.reprojection_sigma_px;
   ceres::CauchyLoss cauchy(opt_.cauchy_scale);
@@ -355,7 +367,7 @@ void VioEstimator::Impl::ComputeNewestCovariance() {
     for (size_t o = 1; o < f.obs.size(); ++o) {
       const int i = f.start_frame, j = i + static_cast<int>(o);
       ProjectionFactor pf(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info);
-      const double* params[3] = {pose_par_[i].data(), pose_par_[j].data(), d};
+      const double* params[3] = {FejPoint(pose_par_[i].data()), FejPoint(pose_par_[j].data()), d};
       Eigen::Matrix<double, 2, 7, Eigen::RowMajor> Ji, Jj;
       Eigen::Vector2d Jd, r;
       double* jac[3] = {Ji.data(), Jj.data(), Jd.data()};
@@ -363,8 +375,8 @@ void VioEstimator::Impl::ComputeNewestCovariance() {
       double rho[3];
       cauchy.Evaluate(r.squaredNorm(), rho);
       const double w = std::sqrt(std::max(rho[1], 0.0));
-      const Eigen::Matrix<double, 2, 6> Ai = w * Ji * PosePlusJacobian(pose_par_[i].data());
-      const Eigen::Matrix<double, 2, 6> Aj = w * Jj * PosePlusJacobian(pose_par_[j].data());
+      const Eigen::Matrix<double, 2, 6> Ai = w * Ji * PosePlusJacobian(params[0]);
+      const Eigen::Matrix<double, 2, 6> Aj = w * Jj * PosePlusJacobian(params[1]);
       const Eigen::Vector2d Ad = w * Jd;
       if (!Ai.allFinite() || !Aj.allFinite() || !Ad.allFinite()) continue;
       H.block<6, 6>(15 * i, 15 * i) += Ai.transpose() * Ai;
