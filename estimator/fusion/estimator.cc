@@ -55,6 +55,7 @@ GnssWindowOptions MakeWindowOptions(const EstimatorOptions& o) {
   GnssWindowOptions w;
   w.robust = o.gnss.robust_loss.value_or(o.mode == EstimatorMode::kSkyGvins);
   w.huber_whitened = o.gnss.huber_whitened;
+  w.chain_all_clocks = o.gnss.chain_all_clocks;
   // The window fuses an epoch with any number of satellites (GVINS gains from even one: the VIO
   // holds the position, clock factors tie the receiver clocks across epochs).
   w.min_satellites = 1;

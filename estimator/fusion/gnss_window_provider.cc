@@ -84,7 +84,8 @@ Eigen::Vector3d GnssWindowProvider::AntennaEcef(const vio::WindowParameters& w, 
   return ToEcef(p);
 }
 
-void GnssWindowProvider::InitClocks(const vio::WindowParameters& w, int i, double tau, Epoch* e) const {
+void GnssWindowProvider::InitClocks(const vio::WindowParameters& w, int i, double tau, const Epoch* prev,
+                                    Epoch* e) const {
   // Clock bias per system: mean of (pseudorange - range) at the current position estimate.
   const Eigen::Vector3d p = AntennaEcef(w, i, tau);
   double sum[4] = {0, 0, 0, 0};
@@ -93,9 +94,20 @@ void GnssWindowProvider::InitClocks(const vio::WindowParameters& w, int i, doubl
     sum[m.clock_index] += m.pseudorange_m - (m.sat_p_ecef - p).norm();
     cnt[m.clock_index]++;
   }
+  // A system without a measurement here continues the previous epoch's clock by the drift.
+  const double dt = prev ? NsToSec(e->t_ns - prev->t_ns) : 0.0;
+  const bool chain = opt_.chain_all_clocks && prev && prev->clocks_initialized && dt <= opt_.max_epoch_gap_s;
   for (int s = 0; s < 4; ++s) {
-    e->has_clk[s] = cnt[s] > 0;
-    e->clk[s] = cnt[s] > 0 ? sum[s] / cnt[s] : 0.0;
+    if (cnt[s] > 0) {
+      e->has_clk[s] = true;
+      e->clk[s] = sum[s] / cnt[s];
+    } else if (chain && prev->has_clk[s]) {
+      e->has_clk[s] = true;
+      e->clk[s] = prev->clk[s] + 0.5 * (prev->drift + e->drift) * dt;
+    } else {
+      e->has_clk[s] = false;
+      e->clk[s] = 0.0;
+    }
   }
   e->clocks_initialized = true;
 }
@@ -151,7 +163,7 @@ void GnssWindowProvider::AddToProblem(const vio::WindowParameters& w, ceres::Pro
     int i = 0;
     double tau = 0.0;
     if (!Bracket(w, e->t_ns, &i, &tau)) continue;
-    if (!e->clocks_initialized) InitClocks(w, i, tau, e);
+    if (!e->clocks_initialized) InitClocks(w, i, tau, prev, e);
     for (int s = 0; s < 4; ++s)
       if (e->has_clk[s]) problem->AddParameterBlock(&e->clk[s], 1);
     problem->AddParameterBlock(&e->drift, 1);
@@ -233,7 +245,7 @@ void GnssWindowProvider::AddMarginalizationTerms(const vio::WindowParameters& w,
       }
       break;
     }
-    if (!e->clocks_initialized) InitClocks(w, i, tau, e);
+    if (!e->clocks_initialized) InitClocks(w, i, tau, prev, e);
     e->leaving = true;
     if (AddEpochFactors(w, e, i, tau, nullptr, info) > 0) in_prior_ = true;
     if (prev && prev->leaving) {

@@ -8,6 +8,8 @@
 // newest state waits; an epoch between states is re-bracketed every solve (a non-keyframe that
 // leaves just widens the bracket). When the oldest keyframe leaves, every epoch it brackets is
 // marginalized with it (its clocks dropped, clock factors to the next epoch kept in the prior).
+// A system's clock stays in every later epoch once measured (chain_all_clocks, as GVINS), so a
+// constellation that loses its satellites for a while keeps its tie to the past.
 //
 // Only the measurements the front end passed reach a factor (preselection, sky gate, FDE): a
 // satellite with verdict NLOS never contributes a residual.
@@ -40,6 +42,13 @@ struct GnssWindowOptions {
   double clock_sigma_m = 0.063;
   double drift_sigma = 0.1;         // GVINS sigma_ddt, m/s/sqrt(s)
   double max_epoch_gap_s = 2.0;     // no clock factor across a larger gap between epochs
+  // Keep a system's receiver clock in every epoch once it has been measured, chained by the
+  // bias-drift factor also through epochs without a measurement of that system (GVINS keeps all
+  // four clock biases in every state and chains them all: estimator.cpp, DtDdtFactor per system
+  // between every pair of frames). false: a system's clock exists only in epochs that measure it,
+  // so its chain (and its tie to the marginalized past) breaks whenever it has no satellite.
+  // Across a gap above max_epoch_gap_s every chain restarts from the next measurement.
+  bool chain_all_clocks = true;
   int min_satellites = 1;           // epochs with fewer measurements add no factors (GVINS: any)
   Eigen::Vector3d lever_arm_b = Eigen::Vector3d::Zero();
 };
@@ -105,7 +114,8 @@ class GnssWindowProvider final : public vio::WindowFactorProvider {
   // Bracketing states of t (i, tau) in the window; false outside [t_0, t_last].
   static bool Bracket(const vio::WindowParameters& w, TimeNs t, int* i, double* tau);
   Eigen::Vector3d AntennaEcef(const vio::WindowParameters& w, int i, double tau) const;
-  void InitClocks(const vio::WindowParameters& w, int i, double tau, Epoch* e) const;
+  // prev: the epoch before e in the window (nullptr: none); unmeasured systems continue its clocks.
+  void InitClocks(const vio::WindowParameters& w, int i, double tau, const Epoch* prev, Epoch* e) const;
   // Adds the epoch's factors (to the problem, or to the marginalization info with drops).
   int AddEpochFactors(const vio::WindowParameters& w, Epoch* e, int i, double tau, ceres::Problem* problem,
                       vio::MarginalizationInfo* info);

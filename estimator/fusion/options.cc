@@ -180,6 +180,12 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
     if (!ParseBool(value, flag)) return Fail(why, k + " = '" + std::string(value) + "': expected true, false or default");
     return true;
   }
+  if (key == "gnss.chain_all_clocks") {
+    std::optional<bool> b;
+    if (!ParseBool(value, &b) || !b) return Fail(why, k + " = '" + std::string(value) + "': expected true or false");
+    o->gnss.chain_all_clocks = *b;
+    return true;
+  }
   double* number = key == "gnss.huber_whitened"           ? &o->gnss.huber_whitened
                    : key == "gnss.elevation_mask_deg"     ? &o->gnss.elevation_mask_deg
                    : key == "gnss.los_elevation_mask_deg" ? &o->gnss.los_elevation_mask_deg
@@ -201,7 +207,8 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
     }
     return true;
   }
-  return Fail(why, "option '" + k + "' unknown (gnss.fault_exclusion, gnss.robust_loss, gnss.huber_whitened, "
+  return Fail(why, "option '" + k + "' unknown (gnss.fault_exclusion, gnss.robust_loss, gnss.chain_all_clocks, "
+                   "gnss.huber_whitened, "
                    "gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px, "
                    "sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px, "
                    "sky.max_mask_reuse_s, sky.max_image_offset_s)");

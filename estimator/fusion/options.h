@@ -56,6 +56,10 @@ struct GnssOptions {
   std::optional<bool> fault_exclusion;
   std::optional<bool> robust_loss;
   double huber_whitened = 2.0;             // Huber threshold, sigmas of the whitened residual
+  // Every mode, as GVINS: a constellation's receiver clock stays in the window's epochs once
+  // measured and is chained (bias-drift factor) through epochs without its satellites
+  // (GnssWindowOptions::chain_all_clocks). false: the chain breaks where the system is unseen.
+  bool chain_all_clocks = true;
   double stale_after_s = 3.0;              // GNSS considered absent after this gap (sensor time)
   // After the three-step GNSS-VI initialization, put pseudorange/Doppler/clock factors into the
   // VIO window (tight coupling, GVINS). false: keep aligning the VIO trajectory loosely.
@@ -145,7 +149,8 @@ bool ParseMode(std::string_view text, EstimatorOptions* options, std::string* wh
 EstimatorOptions ResolveModeDefaults(EstimatorOptions options);
 
 // Sets one option from "key=value" (ablations and experiments from the command line). Keys:
-// gnss.fault_exclusion, gnss.robust_loss (true/false/1/0/default), gnss.huber_whitened,
+// gnss.fault_exclusion, gnss.robust_loss (true/false/1/0/default), gnss.chain_all_clocks
+// (true/false/1/0), gnss.huber_whitened,
 // gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px,
 // sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px,
 // sky.max_mask_reuse_s, sky.max_image_offset_s.

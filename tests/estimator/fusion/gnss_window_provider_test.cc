@@ -133,5 +133,90 @@ TEST(GnssWindowProvider, EpochOutsideTheWindowWaitsAndGaugeFollowsFactors) {
   EXPECT_EQ(provider.num_epochs(), 0);
 }
 
+// A constellation that loses its satellites for an epoch keeps its receiver clock chained to the
+// past (GVINS keeps all four clocks in every state): when GPS returns with a common 5 m jump on
+// every GPS pseudorange, the chained clock cannot absorb it and the jump shows in the residuals;
+// with the chain broken the fresh GPS clock absorbs it (a free height + clock shift in a canyon).
+TEST(GnssWindowProvider, ClockStaysChainedThroughEpochsWithoutItsSystem) {
+  const Eigen::Vector3d p = TestReceiverEcef();
+  const Lla lla = EcefToLla(p);
+  const Eigen::Matrix3d R_ecef_enu = RotEnuFromEcef(lla.lat_rad, lla.lon_rad).transpose();
+  auto meas = [&](int clock_index, int k, double excess_m) {
+    const double az = 0.7 * k + 0.3 * clock_index, el = 0.35 + 0.12 * k;
+    const Eigen::Vector3d e(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
+    GnssMeasurement m;
+    m.clock_index = clock_index;
+    m.sat = SatId{clock_index == 0 ? GnssSystem::kGps : GnssSystem::kGlonass, k + 1};
+    m.sat_p_ecef = p + 2.2e7 * (R_ecef_enu * e);
+    m.pseudorange_m = 2.2e7 + 150.0 + excess_m;  // receiver clock 150 m in every system
+    m.pr_sigma_m = 1.0;
+    m.has_doppler = true;  // receiver and satellites at rest, zero clock drift: pins the drift
+    m.rr_sigma_mps = 0.1;
+    m.el_rad = el;
+    return m;
+  };
+  const TimeNs t0 = 5'000'000'000;
+  auto epoch = [&](int k, bool gps, double gps_excess_m) {
+    GnssEpochResult r;
+    r.has_fix = true;
+    r.t_ns = t0 + k * 100'000'000;
+    if (gps)
+      for (int s = 0; s < 6; ++s) r.meas.push_back(meas(0, s, gps_excess_m));
+    for (int s = 0; s < 3; ++s) r.meas.push_back(meas(1, s, 0.0));
+    return r;
+  };
+  for (const bool chain : {true, false}) {
+    GnssWindowOptions wo;
+    wo.robust = false;
+    wo.chain_all_clocks = chain;
+    GnssWindowProvider provider(wo);
+    provider.Initialize(0.0, p, R_ecef_enu);
+    provider.AddEpoch(epoch(0, true, 0.0));
+    provider.AddEpoch(epoch(1, false, 0.0));  // GPS unseen (canyon)
+    provider.AddEpoch(epoch(2, true, 5.0));   // GPS back, every GPS range 5 m long
+    Window win;
+    vio::WindowParameters w = win.Params(t0);
+    w.t_ns = {t0 - 50'000'000, t0 + 250'000'000};
+    ceres::Problem::Options po;
+    po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    provider.AddToProblem(w, &problem);
+    for (double* b : {win.pose0.data(), win.pose1.data(), win.sb0.data(), win.sb1.data()})
+      if (problem.HasParameterBlock(b)) problem.SetParameterBlockConstant(b);
+    // Hold the anchor (the only 3-vector block; psi has no effect with the antenna at the origin).
+    std::vector<double*> blocks;
+    problem.GetParameterBlocks(&blocks);
+    for (double* b : blocks)
+      if (problem.ParameterBlockSize(b) == 3) problem.SetParameterBlockConstant(b);
+    // Pseudorange + Doppler per measurement; clock factors: drift smoothness 2, bias-drift
+    // GLONASS 2, GPS 2 only when chained.
+    EXPECT_EQ(problem.NumResidualBlocks(), 2 * (6 + 3 + 3 + 6 + 3) + 2 + 2 + (chain ? 2 : 0)) << chain;
+    ceres::Solver::Options so;
+    so.max_num_iterations = 20;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    ASSERT_TRUE(summary.IsSolutionUsable()) << summary.BriefReport();
+    provider.OnSolved(w, true);
+    ASSERT_EQ(provider.residual_epoch_t_ns(), t0 + 200'000'000);
+    double gps_mean = 0.0;
+    int n = 0;
+    for (const GnssWindowProvider::Residual& x : provider.residuals())
+      if (x.sat.system == GnssSystem::kGps) {
+        gps_mean += x.pr_m;
+        ++n;
+      }
+    ASSERT_EQ(n, 6);
+    gps_mean /= n;
+    // Residual = range + clock - pseudorange. Chained, epochs 0 and 2 share one GPS clock (the
+    // chain's 0.03 m against 0.4 m of GPS code per epoch), which settles midway: about -2.5 m
+    // here and +2.5 m in epoch 0. Not chained, epoch 2's own GPS clock absorbs the 5 m.
+    if (chain) {
+      EXPECT_LT(gps_mean, -2.0);
+    } else {
+      EXPECT_NEAR(gps_mean, 0.0, 0.1);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace skygvins::fusion

@@ -95,6 +95,11 @@ TEST(SetOption, SetsKnownKeysAndNamesBadOnes) {
   EXPECT_FALSE(o.gnss.robust_loss.has_value());
   ASSERT_TRUE(SetOption("gnss.elevation_mask_deg=30", &o, &why)) << why;
   EXPECT_EQ(o.gnss.elevation_mask_deg, 30.0);
+  EXPECT_TRUE(o.gnss.chain_all_clocks);
+  ASSERT_TRUE(SetOption("gnss.chain_all_clocks=false", &o, &why)) << why;
+  EXPECT_FALSE(o.gnss.chain_all_clocks);
+  EXPECT_FALSE(SetOption("gnss.chain_all_clocks=default", &o, &why));  // no mode default to fall back on
+  EXPECT_NE(why.find("gnss.chain_all_clocks"), std::string::npos) << why;
   ASSERT_TRUE(SetOption("sky.neighbourhood_radius_px=6", &o, &why)) << why;
   EXPECT_EQ(o.sky.neighbourhood_radius_px, 6);
   EXPECT_FALSE(SetOption("gnss.robust_loss=maybe", &o, &why));
