@@ -66,6 +66,7 @@ GnssWindowOptions MakeWindowOptions(const EstimatorOptions& o) {
 vio::VioOptions MakeVioOptions(const EstimatorOptions& o) {
   vio::VioOptions v;
   v.window_size = o.window_size;
+  v.max_iterations = o.window_max_iterations;
   v.q_b_c = o.forward.q_b_c;
   v.p_b_c = o.forward.p_b_c;
   v.imu.acc_n = o.imu.accel_noise;

@@ -43,6 +43,8 @@ bool EstimatorOptions::Validate(std::string* why) const {
   if (max_clock_jump_ns <= reorder_window_ns)
     return Fail(why, Kv("max_clock_jump_ns", max_clock_jump_ns, "must exceed reorder_window_ns"));
   if (window_size < 4 || window_size > 50) return Fail(why, Kv("window_size", window_size, "must be in [4, 50]"));
+  if (window_max_iterations < 1 || window_max_iterations > 100)
+    return Fail(why, Kv("window_max_iterations", window_max_iterations, "must be in [1, 100]"));
   if (!(imu.rate_hz > 0.0 && imu.rate_hz <= 10000.0)) return Fail(why, Kv("imu.rate_hz", imu.rate_hz, "must be in (0, 10000]"));
   if (!(imu.gyro_noise > 0.0) || !(imu.accel_noise > 0.0) || !(imu.gyro_walk > 0.0) || !(imu.accel_walk > 0.0))
     return Fail(why, "imu noise densities (gyro_noise, accel_noise, gyro_walk, accel_walk) must be > 0");
@@ -197,13 +199,13 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
                    : key == "sky.max_image_offset_s"      ? &o->sky.max_image_offset_s
                                                           : nullptr;
   double x = 0.0;
-  if (number || key == "sky.neighbourhood_radius_px") {
+  if (number || key == "sky.neighbourhood_radius_px" || key == "window_max_iterations") {
     if (!ParseNumber(value, &x)) return Fail(why, k + " = '" + std::string(value) + "': expected a number");
     if (number) {
       *number = x;
     } else {
       if (x != std::floor(x) || std::abs(x) > 1e6) return Fail(why, k + " = '" + std::string(value) + "': expected an integer");
-      o->sky.neighbourhood_radius_px = static_cast<int>(x);
+      (key == "window_max_iterations" ? o->window_max_iterations : o->sky.neighbourhood_radius_px) = static_cast<int>(x);
     }
     return true;
   }
@@ -211,7 +213,7 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
                    "gnss.huber_whitened, "
                    "gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px, "
                    "sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px, "
-                   "sky.max_mask_reuse_s, sky.max_image_offset_s)");
+                   "sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations)");
 }
 
 }  // namespace skygvins::fusion

@@ -131,6 +131,11 @@ struct EstimatorOptions {
   int max_buffered_inputs = 4096;              // reorder buffer bound (drop oldest when full)
   TimeNs max_clock_jump_ns = 10 * kNsPerSec;   // larger jumps of a sensor clock reset the estimator
   int window_size = 10;                        // keyframes in the sliding window
+  // Solver iterations per window solve (GVINS NUM_ITERATIONS 8). Measured (street02 seed 1, first
+  // 140 s, skygvins-otsu): 30 instead of 8 takes the 0.6 m height step at 130.8 s and most of the
+  // -1.2 m height bias at 80-125 s away (ATE 0.909 -> 0.537 m): DOGLEG with 8 iterations does
+  // not converge along the weak height + common-clock direction of a canyon. Key window_max_iterations.
+  int window_max_iterations = 8;
   ImuOptions imu;
   CameraOptions forward;
   SkyOptions sky;
@@ -153,7 +158,7 @@ EstimatorOptions ResolveModeDefaults(EstimatorOptions options);
 // (true/false/1/0), gnss.huber_whitened,
 // gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px,
 // sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px,
-// sky.max_mask_reuse_s, sky.max_image_offset_s.
+// sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations.
 // Unknown keys and bad values fail with *why naming the key; Validate() still checks ranges.
 bool SetOption(std::string_view key_value, EstimatorOptions* options, std::string* why);
 

@@ -31,6 +31,7 @@ TEST(EstimatorOptions, BadFieldsAreNamed) {
       {"sky.max_image_offset_s", [](EstimatorOptions* o) { o->sky.max_image_offset_s = -0.1; }},
       {"sky.camera", [](EstimatorOptions* o) { o->sky.camera.fx = 0.0; }},
       {"window_size", [](EstimatorOptions* o) { o->window_size = 2; }},
+      {"window_max_iterations", [](EstimatorOptions* o) { o->window_max_iterations = 0; }},
       {"p_b_antenna", [](EstimatorOptions* o) { o->p_b_antenna.x() = INFINITY; }},
   };
   for (const Case& c : cases) {
@@ -101,6 +102,9 @@ TEST(SetOption, SetsKnownKeysAndNamesBadOnes) {
   EXPECT_FALSE(SetOption("gnss.chain_all_clocks=default", &o, &why));  // no mode default to fall back on
   EXPECT_NE(why.find("gnss.chain_all_clocks"), std::string::npos) << why;
   ASSERT_TRUE(SetOption("sky.neighbourhood_radius_px=6", &o, &why)) << why;
+  EXPECT_EQ(o.sky.neighbourhood_radius_px, 6);
+  ASSERT_TRUE(SetOption("window_max_iterations=30", &o, &why)) << why;
+  EXPECT_EQ(o.window_max_iterations, 30);
   EXPECT_EQ(o.sky.neighbourhood_radius_px, 6);
   EXPECT_FALSE(SetOption("gnss.robust_loss=maybe", &o, &why));
   EXPECT_NE(why.find("gnss.robust_loss"), std::string::npos) << why;
