@@ -55,6 +55,7 @@ GnssWindowOptions MakeWindowOptions(const EstimatorOptions& o) {
   GnssWindowOptions w;
   w.robust = o.gnss.robust_loss.value_or(o.mode == EstimatorMode::kSkyGvins);
   w.huber_whitened = o.gnss.huber_whitened;
+  w.chain_all_clocks = o.gnss.chain_all_clocks;
   // The window fuses an epoch with any number of satellites (GVINS gains from even one: the VIO
   // holds the position, clock factors tie the receiver clocks across epochs).
   w.min_satellites = 1;
@@ -65,6 +66,7 @@ GnssWindowOptions MakeWindowOptions(const EstimatorOptions& o) {
 vio::VioOptions MakeVioOptions(const EstimatorOptions& o) {
   vio::VioOptions v;
   v.window_size = o.window_size;
+  v.max_iterations = o.window_max_iterations;
   v.q_b_c = o.forward.q_b_c;
   v.p_b_c = o.forward.p_b_c;
   v.imu.acc_n = o.imu.accel_noise;
