@@ -67,6 +67,7 @@ vio::VioOptions MakeVioOptions(const EstimatorOptions& o) {
   vio::VioOptions v;
   v.window_size = o.window_size;
   v.max_iterations = o.window_max_iterations;
+  v.function_tolerance = o.window_function_tolerance;
   v.q_b_c = o.forward.q_b_c;
   v.p_b_c = o.forward.p_b_c;
   v.imu.acc_n = o.imu.accel_noise;

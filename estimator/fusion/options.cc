@@ -43,6 +43,8 @@ bool EstimatorOptions::Validate(std::string* why) const {
   if (max_clock_jump_ns <= reorder_window_ns)
     return Fail(why, Kv("max_clock_jump_ns", max_clock_jump_ns, "must exceed reorder_window_ns"));
   if (window_size < 4 || window_size > 50) return Fail(why, Kv("window_size", window_size, "must be in [4, 50]"));
+  if (!(window_function_tolerance > 0.0 && window_function_tolerance < 1.0))
+    return Fail(why, Kv("window_function_tolerance", window_function_tolerance, "must be in (0, 1)"));
   if (window_max_iterations < 1 || window_max_iterations > 100)
     return Fail(why, Kv("window_max_iterations", window_max_iterations, "must be in [1, 100]"));
   if (!(imu.rate_hz > 0.0 && imu.rate_hz <= 10000.0)) return Fail(why, Kv("imu.rate_hz", imu.rate_hz, "must be in (0, 10000]"));
@@ -197,6 +199,7 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
                    : key == "sky.max_attitude_sigma_px"   ? &o->sky.max_attitude_sigma_px
                    : key == "sky.max_mask_reuse_s"        ? &o->sky.max_mask_reuse_s
                    : key == "sky.max_image_offset_s"      ? &o->sky.max_image_offset_s
+                   : key == "window_function_tolerance"   ? &o->window_function_tolerance
                                                           : nullptr;
   double x = 0.0;
   if (number || key == "sky.neighbourhood_radius_px" || key == "window_max_iterations") {
@@ -213,7 +216,7 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
                    "gnss.huber_whitened, "
                    "gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px, "
                    "sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px, "
-                   "sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations)");
+                   "sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations, window_function_tolerance)");
 }
 
 }  // namespace skygvins::fusion

@@ -135,7 +135,13 @@ struct EstimatorOptions {
   // 140 s, skygvins-otsu): 30 instead of 8 takes the 0.6 m height step at 130.8 s and most of the
   // -1.2 m height bias at 80-125 s away (ATE 0.909 -> 0.537 m): DOGLEG with 8 iterations does
   // not converge along the weak height + common-clock direction of a canyon. Key window_max_iterations.
-  int window_max_iterations = 8;
+  // Default 30 with Ceres' default function tolerance 1e-6 (the VIO alone stops at 1e-4):
+  // measured 360 s skygvins-otsu, 8 iterations / 1e-4 -> 30 / 1e-6: street02 seed 1 0.621 ->
+  // 0.469 m, street01 seed 90210 0.624 -> 0.478 m (bench/table3/README.md).
+  int window_max_iterations = 30;
+  // Relative cost decrease that ends a window solve early (vio::VioOptions::function_tolerance).
+  // Key window_function_tolerance.
+  double window_function_tolerance = 1e-6;
   ImuOptions imu;
   CameraOptions forward;
   SkyOptions sky;
@@ -158,7 +164,7 @@ EstimatorOptions ResolveModeDefaults(EstimatorOptions options);
 // (true/false/1/0), gnss.huber_whitened,
 // gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px,
 // sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px,
-// sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations.
+// sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations, window_function_tolerance.
 // Unknown keys and bad values fail with *why naming the key; Validate() still checks ranges.
 bool SetOption(std::string_view key_value, EstimatorOptions* options, std::string* why);
 

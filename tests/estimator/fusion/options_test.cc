@@ -32,6 +32,7 @@ TEST(EstimatorOptions, BadFieldsAreNamed) {
       {"sky.camera", [](EstimatorOptions* o) { o->sky.camera.fx = 0.0; }},
       {"window_size", [](EstimatorOptions* o) { o->window_size = 2; }},
       {"window_max_iterations", [](EstimatorOptions* o) { o->window_max_iterations = 0; }},
+      {"window_function_tolerance", [](EstimatorOptions* o) { o->window_function_tolerance = 0.0; }},
       {"p_b_antenna", [](EstimatorOptions* o) { o->p_b_antenna.x() = INFINITY; }},
   };
   for (const Case& c : cases) {
@@ -103,8 +104,10 @@ TEST(SetOption, SetsKnownKeysAndNamesBadOnes) {
   EXPECT_NE(why.find("gnss.chain_all_clocks"), std::string::npos) << why;
   ASSERT_TRUE(SetOption("sky.neighbourhood_radius_px=6", &o, &why)) << why;
   EXPECT_EQ(o.sky.neighbourhood_radius_px, 6);
-  ASSERT_TRUE(SetOption("window_max_iterations=30", &o, &why)) << why;
-  EXPECT_EQ(o.window_max_iterations, 30);
+  ASSERT_TRUE(SetOption("window_max_iterations=12", &o, &why)) << why;
+  EXPECT_EQ(o.window_max_iterations, 12);
+  ASSERT_TRUE(SetOption("window_function_tolerance=1e-4", &o, &why)) << why;
+  EXPECT_DOUBLE_EQ(o.window_function_tolerance, 1e-4);
   EXPECT_EQ(o.sky.neighbourhood_radius_px, 6);
   EXPECT_FALSE(SetOption("gnss.robust_loss=maybe", &o, &why));
   EXPECT_NE(why.find("gnss.robust_loss"), std::string::npos) << why;
