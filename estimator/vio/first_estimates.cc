@@ -5,14 +5,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <memory>
 
 #include "estimator/vio/factors.h"
 
 namespace skygvins::vio {
 namespace {
-
-using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 class FirstEstimateCost final : public ceres::CostFunction {
  public:
@@ -29,19 +28,35 @@ class FirstEstimateCost final : public ceres::CostFunction {
     if (!jacobians) return true;
     const auto& sizes = parameter_block_sizes();
     const size_t nb = sizes.size();
-    std::vector<const double*> at(parameters, parameters + nb);
-    for (size_t b = 0; b < nb; ++b)
-      if (!fej_[b].empty()) at[b] = fej_[b].data();
-    std::vector<double> scratch(num_residuals());
-    if (!inner_->Evaluate(at.data(), scratch.data(), jacobians)) return false;
+    const int nr = num_residuals();
+    // Stack buffers for the window's factors (at most 4 blocks, 15 residuals); this runs once
+    // per factor and iteration.
+    constexpr size_t kMaxBlocks = 8;
+    constexpr int kMaxResiduals = 32;
+    std::array<const double*, kMaxBlocks> at_small;
+    std::vector<const double*> at_large;
+    const double** at = at_small.data();
+    if (nb > kMaxBlocks) {
+      at_large.resize(nb);
+      at = at_large.data();
+    }
+    for (size_t b = 0; b < nb; ++b) at[b] = fej_[b].empty() ? parameters[b] : fej_[b].data();
+    std::array<double, kMaxResiduals> scratch_small;
+    std::vector<double> scratch_large;
+    double* scratch = scratch_small.data();
+    if (nr > kMaxResiduals) {
+      scratch_large.resize(nr);
+      scratch = scratch_large.data();
+    }
+    if (!inner_->Evaluate(at, scratch, jacobians)) return false;
     // A pose Jacobian came out in the ambient coordinates of the first estimate x0; Ceres
     // multiplies it by the plus-Jacobian at the current x. Hand it J(x0) Plus(x0) Plus(x)^+,
     // so that the tangent Jacobian Ceres sees is the one at x0.
     for (size_t b = 0; b < nb; ++b) {
       if (!jacobians[b] || fej_[b].empty() || sizes[b] != 7) continue;
-      Eigen::Map<RowMatrix> J(jacobians[b], num_residuals(), 7);
-      const RowMatrix Jt = J * PosePlusJacobian(fej_[b].data());
-      J = Jt * PosePlusJacobianPinv(parameters[b]);
+      const Eigen::Matrix<double, 7, 7> M = PosePlusJacobian(fej_[b].data()) * PosePlusJacobianPinv(parameters[b]);
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 7, Eigen::RowMajor>> J(jacobians[b], nr, 7);
+      J = (J * M).eval();
     }
     return true;
   }

@@ -86,10 +86,13 @@ struct VioOptions {
   // the initial window over more time, so that the alignment sees more acceleration.
   double init_keyframe_parallax_px = 0.0;
   // First-estimate Jacobians (first_estimates.h) for every factor on a block of the prior.
-  bool first_estimate_jacobians = false;
+  // 12-run bench (bench/vio/README.md, 300 s, 3 scenarios x 4 seeds, tolerance 1e-4): with FEJ
+  // from 15 s on, all 12 runs within 0.5 % of distance (worst 0.415 %, bridge01 seed 90210);
+  // without, street03 seed 777 drifts to 0.899 % (the prior's relinearized scale/tilt).
+  bool first_estimate_jacobians = true;
   // ... from this long after (re)initialization on: until then the window is still correcting
   // the alignment's scale and tilt, and first estimates taken there would freeze their errors.
-  double first_estimate_delay_s = 0.0;
+  double first_estimate_delay_s = 15.0;
   // ... and re-taken for a block whose estimate has moved further than this from it (0 = never).
   double first_estimate_max_rotation_deg = 0.0;
   double first_estimate_max_velocity = 0.0;  // m/s
