@@ -66,8 +66,11 @@ GnssWindowOptions MakeWindowOptions(const EstimatorOptions& o) {
 vio::VioOptions MakeVioOptions(const EstimatorOptions& o) {
   vio::VioOptions v;
   v.window_size = o.window_size;
-  v.max_iterations = o.window_max_iterations;
-  v.function_tolerance = o.window_function_tolerance;
+  // `o` has its mode defaults resolved (EffectiveOptions); unset would keep the VIO's own.
+  if (o.window_max_iterations) v.max_iterations = *o.window_max_iterations;
+  if (o.window_function_tolerance) v.function_tolerance = *o.window_function_tolerance;
+  v.first_estimate_jacobians = o.window_first_estimates;
+  v.first_estimate_delay_s = o.window_first_estimate_delay_s;
   v.q_b_c = o.forward.q_b_c;
   v.p_b_c = o.forward.p_b_c;
   v.imu.acc_n = o.imu.accel_noise;
@@ -871,5 +874,8 @@ std::vector<PoseEstimate> Estimator::TakeNewPoses() {
 const Estimator::SkyMask& Estimator::LastSkyMask() const { return impl_->sky_mask; }
 const InputCounters& Estimator::counters() const { return impl_->counters; }
 const EstimatorOptions& Estimator::options() const { return impl_->opt; }
+std::vector<vio::SolveTiming> Estimator::SolveTimings() const {
+  return impl_->vio_ ? impl_->vio_->SolveTimings() : std::vector<vio::SolveTiming>{};
+}
 
 }  // namespace skygvins::fusion

@@ -19,6 +19,7 @@
 #include "estimator/fusion/types.h"
 #include "estimator/gnss/ephemeris.h"
 #include "estimator/gnss/observation.h"
+#include "estimator/vio/vio_types.h"
 
 namespace skygvins::fusion {
 
@@ -79,6 +80,9 @@ class Estimator {
 
   const InputCounters& counters() const;
   const EstimatorOptions& options() const;
+  // Every window solve so far (build, solve, marginalization times, Ceres iterations), oldest
+  // first, for `skygvins run` and benchmarks; empty before the VIO runs. A copy.
+  std::vector<vio::SolveTiming> SolveTimings() const;
 
  private:
   struct Impl;

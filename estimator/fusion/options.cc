@@ -43,10 +43,12 @@ bool EstimatorOptions::Validate(std::string* why) const {
   if (max_clock_jump_ns <= reorder_window_ns)
     return Fail(why, Kv("max_clock_jump_ns", max_clock_jump_ns, "must exceed reorder_window_ns"));
   if (window_size < 4 || window_size > 50) return Fail(why, Kv("window_size", window_size, "must be in [4, 50]"));
-  if (!(window_function_tolerance > 0.0 && window_function_tolerance < 1.0))
-    return Fail(why, Kv("window_function_tolerance", window_function_tolerance, "must be in (0, 1)"));
-  if (window_max_iterations < 1 || window_max_iterations > 100)
-    return Fail(why, Kv("window_max_iterations", window_max_iterations, "must be in [1, 100]"));
+  if (window_function_tolerance && !(*window_function_tolerance > 0.0 && *window_function_tolerance < 1.0))
+    return Fail(why, Kv("window_function_tolerance", *window_function_tolerance, "must be in (0, 1)"));
+  if (window_max_iterations && (*window_max_iterations < 1 || *window_max_iterations > 100))
+    return Fail(why, Kv("window_max_iterations", *window_max_iterations, "must be in [1, 100]"));
+  if (!(window_first_estimate_delay_s >= 0.0 && window_first_estimate_delay_s <= 3600.0))
+    return Fail(why, Kv("window_first_estimate_delay_s", window_first_estimate_delay_s, "must be in [0, 3600] s"));
   if (!(imu.rate_hz > 0.0 && imu.rate_hz <= 10000.0)) return Fail(why, Kv("imu.rate_hz", imu.rate_hz, "must be in (0, 10000]"));
   if (!(imu.gyro_noise > 0.0) || !(imu.accel_noise > 0.0) || !(imu.gyro_walk > 0.0) || !(imu.accel_walk > 0.0))
     return Fail(why, "imu noise densities (gyro_noise, accel_noise, gyro_walk, accel_walk) must be > 0");
@@ -142,6 +144,12 @@ EstimatorOptions ResolveModeDefaults(EstimatorOptions o) {
   const bool ours = o.mode == EstimatorMode::kSkyGvins;
   if (!o.gnss.fault_exclusion) o.gnss.fault_exclusion = ours;
   if (!o.gnss.robust_loss) o.gnss.robust_loss = ours;
+  // Window solver: the VIO's own defaults in vio mode; GNSS modes need more iterations and a
+  // tighter tolerance along the weak height + common-clock direction (options.h).
+  const bool gnss = o.mode != EstimatorMode::kVio;
+  const vio::VioOptions v;
+  if (!o.window_max_iterations) o.window_max_iterations = gnss ? 30 : v.max_iterations;
+  if (!o.window_function_tolerance) o.window_function_tolerance = gnss ? 1e-6 : v.function_tolerance;
   return o;
 }
 
@@ -184,10 +192,15 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
     if (!ParseBool(value, flag)) return Fail(why, k + " = '" + std::string(value) + "': expected true, false or default");
     return true;
   }
-  if (key == "gnss.chain_all_clocks") {
+  if (key == "gnss.chain_all_clocks" || key == "window_first_estimates") {
     std::optional<bool> b;
     if (!ParseBool(value, &b) || !b) return Fail(why, k + " = '" + std::string(value) + "': expected true or false");
-    o->gnss.chain_all_clocks = *b;
+    (key == "window_first_estimates" ? o->window_first_estimates : o->gnss.chain_all_clocks) = *b;
+    return true;
+  }
+  if ((key == "window_max_iterations" || key == "window_function_tolerance") && value == "default") {
+    if (key == "window_max_iterations") o->window_max_iterations.reset();
+    else o->window_function_tolerance.reset();
     return true;
   }
   double* number = key == "gnss.huber_whitened"           ? &o->gnss.huber_whitened
@@ -199,16 +212,20 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
                    : key == "sky.max_attitude_sigma_px"   ? &o->sky.max_attitude_sigma_px
                    : key == "sky.max_mask_reuse_s"        ? &o->sky.max_mask_reuse_s
                    : key == "sky.max_image_offset_s"      ? &o->sky.max_image_offset_s
-                   : key == "window_function_tolerance"   ? &o->window_function_tolerance
+                   : key == "window_first_estimate_delay_s" ? &o->window_first_estimate_delay_s
                                                           : nullptr;
   double x = 0.0;
-  if (number || key == "sky.neighbourhood_radius_px" || key == "window_max_iterations") {
+  if (number || key == "sky.neighbourhood_radius_px" || key == "window_max_iterations" ||
+      key == "window_function_tolerance") {
     if (!ParseNumber(value, &x)) return Fail(why, k + " = '" + std::string(value) + "': expected a number");
     if (number) {
       *number = x;
+    } else if (key == "window_function_tolerance") {
+      o->window_function_tolerance = x;
     } else {
       if (x != std::floor(x) || std::abs(x) > 1e6) return Fail(why, k + " = '" + std::string(value) + "': expected an integer");
-      (key == "window_max_iterations" ? o->window_max_iterations : o->sky.neighbourhood_radius_px) = static_cast<int>(x);
+      if (key == "window_max_iterations") o->window_max_iterations = static_cast<int>(x);
+      else o->sky.neighbourhood_radius_px = static_cast<int>(x);
     }
     return true;
   }
@@ -216,7 +233,8 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
                    "gnss.huber_whitened, "
                    "gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px, "
                    "sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px, "
-                   "sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations, window_function_tolerance)");
+                   "sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations, window_function_tolerance, "
+                   "window_first_estimates, window_first_estimate_delay_s)");
 }
 
 }  // namespace skygvins::fusion

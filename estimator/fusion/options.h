@@ -10,6 +10,7 @@
 
 #include "estimator/camera/camera_params.h"
 #include "estimator/common/time.h"
+#include "estimator/vio/vio_options.h"
 
 namespace skygvins::fusion {
 
@@ -131,17 +132,24 @@ struct EstimatorOptions {
   int max_buffered_inputs = 4096;              // reorder buffer bound (drop oldest when full)
   TimeNs max_clock_jump_ns = 10 * kNsPerSec;   // larger jumps of a sensor clock reset the estimator
   int window_size = 10;                        // keyframes in the sliding window
-  // Solver iterations per window solve (GVINS NUM_ITERATIONS 8). Measured (street02 seed 1, first
-  // 140 s, skygvins-otsu): 30 instead of 8 takes the 0.6 m height step at 130.8 s and most of the
+  // Solver iterations per window solve; unset: the mode's default (ResolveModeDefaults).
+  // GNSS modes 30 (GVINS NUM_ITERATIONS is 8). Measured (street02 seed 1, first 140 s,
+  // skygvins-otsu): 30 instead of 8 takes the 0.6 m height step at 130.8 s and most of the
   // -1.2 m height bias at 80-125 s away (ATE 0.909 -> 0.537 m): DOGLEG with 8 iterations does
-  // not converge along the weak height + common-clock direction of a canyon. Key window_max_iterations.
-  // Default 30 with Ceres' default function tolerance 1e-6 (the VIO alone stops at 1e-4):
-  // measured 360 s skygvins-otsu, 8 iterations / 1e-4 -> 30 / 1e-6: street02 seed 1 0.621 ->
-  // 0.469 m, street01 seed 90210 0.624 -> 0.478 m (bench/table3/README.md).
-  int window_max_iterations = 30;
-  // Relative cost decrease that ends a window solve early (vio::VioOptions::function_tolerance).
-  // Key window_function_tolerance.
-  double window_function_tolerance = 1e-6;
+  // not converge along the weak height + common-clock direction of a canyon. With Ceres' default
+  // function tolerance 1e-6, 360 s skygvins-otsu, 8 iterations / 1e-4 -> 30 / 1e-6: street02
+  // seed 1 0.621 -> 0.469 m, street01 seed 90210 0.624 -> 0.478 m (bench/table3/README.md).
+  // vio mode: the VIO's own defaults (vio::VioOptions: 8 iterations, tolerance 1e-4), so
+  // `skygvins run --mode vio` and bench/vio run the same solver. Key window_max_iterations.
+  std::optional<int> window_max_iterations;
+  // Relative cost decrease that ends a window solve early (vio::VioOptions::function_tolerance);
+  // unset: 1e-6 in GNSS modes, the VIO's 1e-4 in vio mode. Key window_function_tolerance.
+  std::optional<double> window_function_tolerance;
+  // First-estimate Jacobians on the blocks of the marginalization prior, from this long after
+  // (re)initialization on (vio::VioOptions::first_estimate_*; 0 s: from the first prior).
+  // Keys window_first_estimates (true/false), window_first_estimate_delay_s.
+  bool window_first_estimates = vio::VioOptions().first_estimate_jacobians;
+  double window_first_estimate_delay_s = vio::VioOptions().first_estimate_delay_s;
   ImuOptions imu;
   CameraOptions forward;
   SkyOptions sky;
@@ -156,7 +164,8 @@ struct EstimatorOptions {
 // Parses "vio", "gvins", "skygvins" and the command's "skygvins-<method>" (sets sky.method).
 bool ParseMode(std::string_view text, EstimatorOptions* options, std::string* why);
 
-// The mode's defaults for every unset option (fault_exclusion, robust_loss): what the estimator runs.
+// The mode's defaults for every unset option (fault_exclusion, robust_loss, window solver): what
+// the estimator runs.
 EstimatorOptions ResolveModeDefaults(EstimatorOptions options);
 
 // Sets one option from "key=value" (ablations and experiments from the command line). Keys:
@@ -164,7 +173,8 @@ EstimatorOptions ResolveModeDefaults(EstimatorOptions options);
 // (true/false/1/0), gnss.huber_whitened,
 // gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px,
 // sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px,
-// sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations, window_function_tolerance.
+// sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations, window_function_tolerance
+// (both also "default"), window_first_estimates (true/false), window_first_estimate_delay_s.
 // Unknown keys and bad values fail with *why naming the key; Validate() still checks ranges.
 bool SetOption(std::string_view key_value, EstimatorOptions* options, std::string* why);
 

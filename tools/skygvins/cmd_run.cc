@@ -393,6 +393,22 @@ int Run(int argc, char** argv) {
   }
   std::printf("per-frame processing time (wall): median %.3f ms, p99 %.3f ms over %zu frames\n",
               Percentile(frame_ms, 0.5), Percentile(frame_ms, 0.99), frame_ms.size());
+  {
+    // The window solve alone (thread CPU time of ceres::Solve, robust to a loaded machine).
+    const std::vector<skygvins::vio::SolveTiming> solves = est->SolveTimings();
+    std::vector<double> solve_ms, marg_ms;
+    double iterations = 0;
+    for (const skygvins::vio::SolveTiming& s : solves) {
+      solve_ms.push_back(s.solve_cpu_ms);
+      marg_ms.push_back(s.marginalize_ms);
+      iterations += s.iterations;
+    }
+    if (!solves.empty())
+      std::printf("window solve (cpu): median %.3f ms, p99 %.3f ms, %.1f iterations on average over %zu solves; "
+                  "marginalization median %.3f ms\n",
+                  Percentile(solve_ms, 0.5), Percentile(solve_ms, 0.99), iterations / solves.size(), solves.size(),
+                  Percentile(marg_ms, 0.5));
+  }
   std::printf("wall %.2f s for %.1f s of data: %.1fx real time\n", wall_s, data_s, wall_s > 0 ? data_s / wall_s : 0.0);
   std::printf("cpu %.2f s (one core, includes loading the dataset): %.1fx real time on one core\n", cpu_s,
               cpu_s > 0 ? data_s / cpu_s : 0.0);

@@ -33,6 +33,7 @@ TEST(EstimatorOptions, BadFieldsAreNamed) {
       {"window_size", [](EstimatorOptions* o) { o->window_size = 2; }},
       {"window_max_iterations", [](EstimatorOptions* o) { o->window_max_iterations = 0; }},
       {"window_function_tolerance", [](EstimatorOptions* o) { o->window_function_tolerance = 0.0; }},
+      {"window_first_estimate_delay_s", [](EstimatorOptions* o) { o->window_first_estimate_delay_s = -1.0; }},
       {"p_b_antenna", [](EstimatorOptions* o) { o->p_b_antenna.x() = INFINITY; }},
   };
   for (const Case& c : cases) {
@@ -86,6 +87,23 @@ TEST(ModeDefaults, GvinsHasNeitherOfOurAdditionsSkyGvinsHasBoth) {
   EXPECT_EQ(ResolveModeDefaults(o).gnss.fault_exclusion, std::optional<bool>(false));
 }
 
+TEST(ModeDefaults, WindowSolverIsTheVioOwnInVioModeAndTighterWithGnss) {
+  EstimatorOptions o;
+  o.mode = EstimatorMode::kVio;
+  const vio::VioOptions v;
+  EstimatorOptions r = ResolveModeDefaults(o);
+  EXPECT_EQ(r.window_max_iterations, std::optional<int>(v.max_iterations));
+  EXPECT_EQ(r.window_function_tolerance, std::optional<double>(v.function_tolerance));
+  for (EstimatorMode m : {EstimatorMode::kGvins, EstimatorMode::kSkyGvins}) {
+    o.mode = m;
+    r = ResolveModeDefaults(o);
+    EXPECT_EQ(r.window_max_iterations, std::optional<int>(30));
+    EXPECT_EQ(r.window_function_tolerance, std::optional<double>(1e-6));
+  }
+  o.window_max_iterations = 12;  // an explicit setting wins
+  EXPECT_EQ(ResolveModeDefaults(o).window_max_iterations, std::optional<int>(12));
+}
+
 TEST(SetOption, SetsKnownKeysAndNamesBadOnes) {
   EstimatorOptions o;
   std::string why;
@@ -107,7 +125,15 @@ TEST(SetOption, SetsKnownKeysAndNamesBadOnes) {
   ASSERT_TRUE(SetOption("window_max_iterations=12", &o, &why)) << why;
   EXPECT_EQ(o.window_max_iterations, 12);
   ASSERT_TRUE(SetOption("window_function_tolerance=1e-4", &o, &why)) << why;
-  EXPECT_DOUBLE_EQ(o.window_function_tolerance, 1e-4);
+  ASSERT_TRUE(o.window_function_tolerance.has_value());
+  EXPECT_DOUBLE_EQ(*o.window_function_tolerance, 1e-4);
+  ASSERT_TRUE(SetOption("window_max_iterations=default", &o, &why)) << why;
+  EXPECT_FALSE(o.window_max_iterations.has_value());
+  EXPECT_TRUE(o.window_first_estimates);
+  ASSERT_TRUE(SetOption("window_first_estimates=false", &o, &why)) << why;
+  EXPECT_FALSE(o.window_first_estimates);
+  ASSERT_TRUE(SetOption("window_first_estimate_delay_s=5", &o, &why)) << why;
+  EXPECT_EQ(o.window_first_estimate_delay_s, 5.0);
   EXPECT_EQ(o.sky.neighbourhood_radius_px, 6);
   EXPECT_FALSE(SetOption("gnss.robust_loss=maybe", &o, &why));
   EXPECT_NE(why.find("gnss.robust_loss"), std::string::npos) << why;
