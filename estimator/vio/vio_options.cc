@@ -32,6 +32,7 @@ const char* ToString(VioState s) {
 
 namespace {
 bool Positive(double v) { return std::isfinite(v) && v > 0; }
+bool NonNegativeFinite(double v) { return std::isfinite(v) && v >= 0; }
 }  // namespace
 
 bool VioOptions::IsValid(std::string* why) const {
@@ -44,14 +45,14 @@ bool VioOptions::IsValid(std::string* why) const {
   if (window_size < 4 || window_size > 50) return fail("window_size", window_size, "needs 4..50");
   if (!Positive(keyframe_parallax_px)) return fail("keyframe_parallax_px", keyframe_parallax_px, "needs > 0");
   if (keyframe_min_tracks < 0) return fail("keyframe_min_tracks", keyframe_min_tracks, "needs >= 0");
-  if (!(focal_for_info >= 0.0) || !std::isfinite(focal_for_info))
+  if (!NonNegativeFinite(focal_for_info))
     return fail("focal_for_info", focal_for_info, "needs >= 0 (0 = from the camera model)");
   if (!Positive(reprojection_sigma_px)) return fail("reprojection_sigma_px", reprojection_sigma_px, "needs > 0");
   if (!Positive(cauchy_scale)) return fail("cauchy_scale", cauchy_scale, "needs > 0");
   if (max_iterations < 1) return fail("max_iterations", max_iterations, "needs >= 1");
   if (!(function_tolerance > 0.0 && function_tolerance < 1.0))
     return fail("function_tolerance", function_tolerance, "needs to be in (0, 1)");
-  if (!(max_solver_time_s >= 0.0) || !std::isfinite(max_solver_time_s))
+  if (!NonNegativeFinite(max_solver_time_s))
     return fail("max_solver_time_s", max_solver_time_s, "needs >= 0 (0 = no wall-clock budget)");
   if (!Positive(bias_reintegrate_acc)) return fail("bias_reintegrate_acc", bias_reintegrate_acc, "needs > 0");
   if (!Positive(bias_reintegrate_gyr)) return fail("bias_reintegrate_gyr", bias_reintegrate_gyr, "needs > 0");
@@ -60,17 +61,17 @@ bool VioOptions::IsValid(std::string* why) const {
   if (max_pending_frames < 1) return fail("max_pending_frames", max_pending_frames, "needs >= 1");
   if (!Positive(init_min_parallax_px)) return fail("init_min_parallax_px", init_min_parallax_px, "needs > 0");
   if (init_min_correspondences < 8) return fail("init_min_correspondences", init_min_correspondences, "needs >= 8");
-  if (!(init_acc_bias_sigma >= 0) || !std::isfinite(init_acc_bias_sigma))
+  if (!NonNegativeFinite(init_acc_bias_sigma))
     return fail("init_acc_bias_sigma", init_acc_bias_sigma, "needs >= 0 (0 = no prior)");
-  if (!(init_max_scale_rel_sigma >= 0) || !std::isfinite(init_max_scale_rel_sigma))
+  if (!NonNegativeFinite(init_max_scale_rel_sigma))
     return fail("init_max_scale_rel_sigma", init_max_scale_rel_sigma, "needs >= 0 (0 = no check)");
-  if (!(init_keyframe_parallax_px >= 0) || !std::isfinite(init_keyframe_parallax_px))
+  if (!NonNegativeFinite(init_keyframe_parallax_px))
     return fail("init_keyframe_parallax_px", init_keyframe_parallax_px, "needs >= 0 (0 = keyframe_parallax_px)");
-  if (!(first_estimate_delay_s >= 0) || !std::isfinite(first_estimate_delay_s))
+  if (!NonNegativeFinite(first_estimate_delay_s))
     return fail("first_estimate_delay_s", first_estimate_delay_s, "needs >= 0");
-  if (!(first_estimate_max_rotation_deg >= 0) || !std::isfinite(first_estimate_max_rotation_deg))
+  if (!NonNegativeFinite(first_estimate_max_rotation_deg))
     return fail("first_estimate_max_rotation_deg", first_estimate_max_rotation_deg, "needs >= 0 (0 = never)");
-  if (!(first_estimate_max_velocity >= 0) || !std::isfinite(first_estimate_max_velocity))
+  if (!NonNegativeFinite(first_estimate_max_velocity))
     return fail("first_estimate_max_velocity", first_estimate_max_velocity, "needs >= 0 (0 = never)");
   if (!Positive(init_max_speed)) return fail("init_max_speed", init_max_speed, "needs > 0");
   if (!(init_min_acc_excitation >= 0)) return fail("init_min_acc_excitation", init_min_acc_excitation, "needs >= 0");
