@@ -109,6 +109,11 @@ int main(int argc, char** argv) {
       Die("unknown argument '" + a + "'\nusage: front_end_accuracy [--scenario S] [--seed N] [--t0 S] [--t1 S] "
           "[--front-end key=value]...", 2);
   }
+  {
+    vio::VioOptions check;
+    check.front_end = fe;
+    if (std::string why; !check.IsValid(&why)) Die("options: " + why, 2);
+  }
   dataset::Dataset ds;
   if (!dataset_dir.empty()) {
     if (!dataset::LoadDataset(dataset_dir, &ds, &err)) Die(err);
@@ -172,7 +177,7 @@ int main(int argc, char** argv) {
     if (r > 2.0) s.obs_bad += static_cast<int>(tr.obs.size());
   };
   int frames = 0;
-  double features = 0;
+  double features = 0, reanchored = 0;
   size_t next_image = 0;
   cv::Mat rendered;
   for (int k = 0;; ++k) {
@@ -196,6 +201,7 @@ int main(int argc, char** argv) {
     const auto obs = tracker.Track({gray.cols, gray.rows, static_cast<int>(gray.step), gray.ptr<uint8_t>(0)});
     ++frames;
     features += static_cast<double>(obs.size());
+    reanchored += tracker.last_reanchored();
     std::map<uint64_t, Track> alive;
     for (const auto& o : obs) {
       const Eigen::Vector2d z(o.u, o.v);
@@ -270,9 +276,14 @@ int main(int argc, char** argv) {
     if (!f) Die("cannot write " + tracks_out);
   }
   std::printf("front_end_accuracy %s seed %llu, t %.1f..%.1f s (%d frames, %.0f features/frame); options: "
-              "max_features %d min_distance %.0f ransac %.2f klt_window %d levels %d quality %.3f\n",
+              "max_features %d min_distance %.0f ransac %.2f klt_window %d levels %d quality %.3f subpixel %d; "
+              "reference mode %d patch %d max_age %d max_scale %.2f min_zncc %.2f max_correction %.2f drop %d "
+              "(%.1f re-anchored/frame)\n",
               scenario.c_str(), static_cast<unsigned long long>(seed), t0, t1, frames, features / frames, fe.max_features,
-              fe.min_distance_px, fe.ransac_threshold_px, fe.klt_window, fe.klt_pyramid_levels, fe.corner_quality);
+              fe.min_distance_px, fe.ransac_threshold_px, fe.klt_window, fe.klt_pyramid_levels, fe.corner_quality,
+              fe.subpixel_corners ? 1 : 0, fe.reference_mode, fe.reference_patch_px, fe.reference_max_age,
+              fe.reference_max_scale, fe.reference_min_zncc, fe.reference_max_correction_px, fe.reference_drop_failed ? 1 : 0,
+              reanchored / frames);
   std::printf("%-13s %6s %5s %7s %8s %8s %9s %8s %6s %6s %6s %7s | drift median/p90 px at age 1 3 5 10 20 40\n",
               "on", "born", "edge", "life_md", "step_md", "step_p90", "flow_bias", "bias_md", "n>=5", "rms_md", "rms_90",
               "bad_obs");

@@ -25,6 +25,14 @@ inline bool ApplyFrontEnd(const std::string& kv, vio::FrontEndOptions* fe, std::
   else if (key == "klt_window") fe->klt_window = static_cast<int>(v);
   else if (key == "klt_pyramid_levels") fe->klt_pyramid_levels = static_cast<int>(v);
   else if (key == "corner_quality") fe->corner_quality = v;
+  else if (key == "reference_mode") fe->reference_mode = static_cast<int>(v);
+  else if (key == "reference_patch_px") fe->reference_patch_px = static_cast<int>(v);
+  else if (key == "reference_max_age") fe->reference_max_age = static_cast<int>(v);
+  else if (key == "reference_max_scale") fe->reference_max_scale = v;
+  else if (key == "reference_min_zncc") fe->reference_min_zncc = v;
+  else if (key == "reference_max_correction_px") fe->reference_max_correction_px = v;
+  else if (key == "subpixel_corners") fe->subpixel_corners = v != 0;
+  else if (key == "reference_drop_failed") fe->reference_drop_failed = v != 0;
   else {
     *error = "--front-end: unknown key '" + key + "'";
     return false;

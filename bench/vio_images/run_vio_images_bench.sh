@@ -9,16 +9,18 @@
 # Datasets are cached in ${BENCH_VIO_IMAGES_OUT:-BUILD_DIR/bench_vio_images}/<scenario>_s<seed>_<duration>s
 # (about 150 kB per frame: a 300 s run at 10 Hz is ~0.5 GB; delete to regenerate).
 # Smoke run (ctest bench_vio_images.smoke): bench/vio_images/run_vio_images_bench.sh build 12 1 street01
-# Front-end options for the image runs: env VIO_IMAGES_ARGS (default "--front-end klt_window=15": a 15 px
-# KLT window drifts less than VINS-Mono's 21 px on the rendered road patches, whose perspective changes
-# 5-10 % per frame; set VIO_IMAGES_ARGS="" for the estimator's defaults).
+# Front-end options for the image runs: env VIO_IMAGES_ARGS (default "--front-end klt_window=15
+# --front-end reference_mode=2": a 15 px KLT window drifts less than VINS-Mono's 21 px on the rendered
+# road patches, whose perspective changes 5-10 % per frame, and the affine reference-patch refinement
+# (FrontEndOptions::reference_mode) stops the frame-to-frame drift from adding up; set
+# VIO_IMAGES_ARGS="" for the estimator's defaults).
 set -euo pipefail
 BUILD=${1:-build}
 DURATION=${2:-300}
 SEEDS=${3:-"1 90210"}
 SCENARIOS=${4:-"street01 street03 bridge01"}
 OUT=${BENCH_VIO_IMAGES_OUT:-${BUILD}/bench_vio_images}
-IMAGES_ARGS=${VIO_IMAGES_ARGS---front-end klt_window=15}
+IMAGES_ARGS=${VIO_IMAGES_ARGS---front-end klt_window=15 --front-end reference_mode=2}
 SKYGVINS=${BUILD}/tools/skygvins/skygvins
 VIO_RUN=${BUILD}/bench/vio/vio_run
 VIO_IMAGES_RUN=${BUILD}/bench/vio_images/vio_images_run

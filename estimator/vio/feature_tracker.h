@@ -20,6 +20,7 @@ class FeatureTracker {
   void Reset();
   int last_tracked() const { return last_tracked_; }        // kept from previous frame
   int last_ransac_rejected() const { return last_rejected_; }
+  int last_reanchored() const { return last_reanchored_; }  // given a new reference patch (reference_mode)
 
  private:
   struct State;
@@ -28,6 +29,7 @@ class FeatureTracker {
   std::unique_ptr<State> state_;
   int last_tracked_ = 0;
   int last_rejected_ = 0;
+  int last_reanchored_ = 0;
 };
 
 }  // namespace skygvins::vio

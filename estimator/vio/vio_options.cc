@@ -89,6 +89,18 @@ bool VioOptions::IsValid(std::string* why) const {
   if (front_end.klt_window < 3 || front_end.klt_window % 2 == 0) return fail("front_end.klt_window", front_end.klt_window, "needs odd >= 3");
   if (front_end.klt_pyramid_levels < 0 || front_end.klt_pyramid_levels > 8) return fail("front_end.klt_pyramid_levels", front_end.klt_pyramid_levels, "needs 0..8");
   if (!(front_end.corner_quality > 0 && front_end.corner_quality < 1)) return fail("front_end.corner_quality", front_end.corner_quality, "needs (0, 1)");
+  if (front_end.reference_mode < 0 || front_end.reference_mode > 2)
+    return fail("front_end.reference_mode", front_end.reference_mode, "needs 0 (off), 1 (translation) or 2 (affine)");
+  if (front_end.reference_patch_px < 5 || front_end.reference_patch_px % 2 == 0)
+    return fail("front_end.reference_patch_px", front_end.reference_patch_px, "needs odd >= 5");
+  if (front_end.reference_max_age < 0)
+    return fail("front_end.reference_max_age", front_end.reference_max_age, "needs >= 0 (0 = never)");
+  if (!(front_end.reference_max_scale > 1.0 && std::isfinite(front_end.reference_max_scale)))
+    return fail("front_end.reference_max_scale", front_end.reference_max_scale, "needs > 1");
+  if (!(front_end.reference_min_zncc >= -1.0 && front_end.reference_min_zncc < 1.0))
+    return fail("front_end.reference_min_zncc", front_end.reference_min_zncc, "needs -1 <= value < 1");
+  if (!Positive(front_end.reference_max_correction_px))
+    return fail("front_end.reference_max_correction_px", front_end.reference_max_correction_px, "needs > 0");
   if (!Positive(failure.max_acc_bias)) return fail("failure.max_acc_bias", failure.max_acc_bias, "needs > 0");
   if (!Positive(failure.max_gyr_bias)) return fail("failure.max_gyr_bias", failure.max_gyr_bias, "needs > 0");
   if (!Positive(failure.max_translation_jump)) return fail("failure.max_translation_jump", failure.max_translation_jump, "needs > 0");

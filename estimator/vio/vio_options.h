@@ -25,6 +25,39 @@ struct FrontEndOptions {
   int klt_window = 21;             // VINS-Mono cv::Size(21,21)
   int klt_pyramid_levels = 3;      // VINS-Mono maxLevel
   double corner_quality = 0.01;    // goodFeaturesToTrack qualityLevel (VINS-Mono)
+  // Drift control (issue 5). Frame-to-frame KLT re-takes its template every frame, so its
+  // sub-pixel errors add up along a track (front_end_accuracy, road patches: 0.42 px after 1
+  // frame, 2.2 px after 10; +1.6 % flow bias per step, which the VIO reads as a scale error).
+  // With a reference, each frame-to-frame result is only a prediction that is refined against the
+  // patch the feature had where it was detected (or last re-anchored); errors no longer add up.
+  // 0 = off (frame to frame only, VINS-Mono), 1 = translation-only refinement, 2 = affine warp
+  // (inverse compositional image alignment, Baker & Matthews 2004), which also follows the
+  // perspective stretch of road patches under forward motion. Mode 2 with the defaults below,
+  // front_end_accuracy s1 30-60 s, road drift median at age 10: street03 2.01 -> 0.58 px, bridge01
+  // 2.25 -> 0.45 px; VIO from images, 150 s s1 (bench/vio_images): street03 2.55 -> 0.50 % of
+  // distance, bridge01 1.38 -> 0.26 %.
+  // Off by default: on a pure sub-pixel shift of synthetic images its p95 error is 0.18 px (the
+  // affine part fits the blur of bilinear interpolation), above the 0.1 px the KLT meets.
+  int reference_mode = 0;
+  // Odd side of the reference patch: 31 and 21 drift alike on rendered road (street03 age 10: 0.58,
+  // 0.52 px), 15 more; 31 was the best of the three in VIO from images (150 s s1, street03 /
+  // bridge01: 0.50 / 0.26 %; 21: 0.26 / 0.65 %).
+  int reference_patch_px = 31;
+  // A feature is re-anchored on the current frame (new reference patch at its refined position)
+  // after this many frames (0 = never) ...
+  int reference_max_age = 0;
+  // ... when the affine warp stretches or shrinks the patch by more than this factor ...
+  double reference_max_scale = 2.0;
+  // The refinement fails when it leaves the image, does not converge, ends with a zero-mean
+  // normalized correlation below reference_min_zncc, or moves the KLT prediction further than
+  // reference_max_correction_px.
+  double reference_min_zncc = 0.8;
+  double reference_max_correction_px = 2.0;
+  // Where the refinement fails: true = the feature is dropped (its track ends), false = the
+  // frame-to-frame result is kept and re-anchored (one frame-to-frame step of drift).
+  // Dropping: street03 150 s 0.70 -> 0.50 %, bridge01 0.47 -> 0.26 % (patch 31).
+  bool reference_drop_failed = true;
+  bool subpixel_corners = false;   // cv::cornerSubPix on new corners (5x5 window)
 };
 
 // Failure detection bounds (GVINS estimator.cpp failureDetection).

@@ -13,10 +13,12 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "estimator/vio/camera_projection.h"
 #include "estimator/vio/feature_tracker.h"
+#include "estimator/vio/vio_options.h"
 
 namespace skygvins::vio {
 namespace {
@@ -205,6 +207,103 @@ TEST(FeatureTracker, RansacRejectsIndependentlyMovingPatches) {
   EXPECT_LE(def.movers_kept, def.movers_seen / 4);
   EXPECT_GE(def.background_kept, def.background_seen * 95 / 100);
   EXPECT_GE(def.rejected, def.movers_seen - def.movers_kept);
+}
+
+// The background texture zoomed by `scale` about the image centre (forward motion towards a wall).
+Image RenderZoom(const std::vector<Rect>& rects, double scale) {
+  std::vector<double> v(kW * kH, 128.0);
+  const double cx = kW / 2.0, cy = kH / 2.0;
+  for (const Rect& r : rects) {
+    const int xa = std::max(0, static_cast<int>(std::floor(cx + scale * (r.x0 - 5 - cx))));
+    const int xb = std::min(kW - 1, static_cast<int>(cx + scale * (r.x1 + 5 - cx)));
+    const int ya = std::max(0, static_cast<int>(std::floor(cy + scale * (r.y0 - 5 - cy))));
+    const int yb = std::min(kH - 1, static_cast<int>(cy + scale * (r.y1 + 5 - cy)));
+    for (int y = ya; y <= yb; ++y)
+      for (int x = xa; x <= xb; ++x) v[y * kW + x] += RectValue(r, cx + (x - cx) / scale, cy + (y - cy) / scale);
+  }
+  Image im;
+  for (int i = 0; i < kW * kH; ++i) im.px[i] = static_cast<uint8_t>(std::clamp(std::lround(v[i]), 0L, 255L));
+  return im;
+}
+
+// Median distance from the true position after `frames` frames of a 2 %-per-frame zoom, over the
+// features of the first frame still tracked.
+double ZoomDrift(const FrontEndOptions& opt, int frames, int* survivors) {
+  const auto rects = RandomTexture(5, 260);
+  FeatureTracker tracker(opt, Camera());
+  std::map<uint64_t, FeatureObservation> first;
+  for (const auto& o : tracker.Track(RenderZoom(rects, 1.0).View())) first[o.id] = o;
+  std::vector<FeatureObservation> last;
+  double scale = 1.0;
+  for (int k = 1; k <= frames; ++k) {
+    scale *= 1.02;
+    last = tracker.Track(RenderZoom(rects, scale).View());
+  }
+  std::vector<double> err;
+  for (const auto& o : last) {
+    const auto it = first.find(o.id);
+    if (it == first.end()) continue;
+    err.push_back(std::hypot(o.u - (kW / 2.0 + scale * (it->second.u - kW / 2.0)),
+                             o.v - (kH / 2.0 + scale * (it->second.v - kH / 2.0))));
+  }
+  *survivors = static_cast<int>(err.size());
+  if (err.empty()) return NAN;
+  std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+  return err[err.size() / 2];
+}
+
+TEST(FeatureTracker, AffineReferencePatchDriftsLessUnderZoomThanFrameToFrame) {
+  FrontEndOptions f2f;
+  f2f.klt_window = 15;
+  FrontEndOptions ref = f2f;
+  ref.reference_mode = 2;
+  int n_f2f = 0, n_ref = 0;
+  const double d_f2f = ZoomDrift(f2f, 15, &n_f2f), d_ref = ZoomDrift(ref, 15, &n_ref);
+  std::printf("15 frames of 2 %% zoom: frame to frame %d tracks, median drift %.3f px; affine reference %d tracks, "
+              "%.3f px\n", n_f2f, d_f2f, n_ref, d_ref);
+  ASSERT_GE(n_ref, 30);
+  EXPECT_GE(n_ref, n_f2f * 8 / 10);
+  EXPECT_LT(d_ref, 0.1);
+}
+
+TEST(FeatureTracker, ReferenceRefinementKeepsAShiftToATenthOfAPixel) {
+  const auto rects = RandomTexture(5, 260);
+  for (int mode : {1, 2}) {
+    FrontEndOptions opt;
+    opt.reference_mode = mode;
+    FeatureTracker tracker(opt, Camera());
+    std::map<uint64_t, FeatureObservation> first;
+    for (const auto& o : tracker.Track(Render(rects, 0, 0, {}, 0).View())) first[o.id] = o;
+    std::vector<double> err;
+    for (const auto& o : tracker.Track(Render(rects, 2.6, 1.3, {}, 0).View())) {
+      const auto it = first.find(o.id);
+      if (it != first.end()) err.push_back(std::hypot(o.u - it->second.u - 2.6, o.v - it->second.v - 1.3));
+    }
+    ASSERT_GE(err.size(), 100u) << "mode " << mode;
+    std::sort(err.begin(), err.end());
+    std::printf("reference mode %d: shift error median %.3f px, p95 %.3f px\n", mode, err[err.size() / 2],
+                err[err.size() * 95 / 100]);
+    EXPECT_LT(err[err.size() / 2], 0.05) << "mode " << mode;
+    // The affine mode fits part of the blur that bilinear interpolation adds at a fractional shift
+    // with a warp, which moves the centre of one-sided patches (measured p95 0.18 px, 31 px patch).
+    EXPECT_LT(err[err.size() * 95 / 100], mode == 1 ? 0.1 : 0.25) << "mode " << mode;
+  }
+}
+
+TEST(FeatureTracker, ReferenceOptionsAreValidated) {
+  VioOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.front_end.reference_mode = 3;
+  EXPECT_FALSE(o.IsValid(&why));
+  o.front_end.reference_mode = 2;
+  o.front_end.reference_patch_px = 10;
+  EXPECT_FALSE(o.IsValid(&why));
+  o.front_end.reference_patch_px = 15;
+  o.front_end.reference_max_scale = 1.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  o.front_end.reference_max_scale = 2.0;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
 }
 
 }  // namespace
