@@ -146,6 +146,11 @@ struct Estimator::Impl {
   Eigen::Vector3d fix_v_enu = Eigen::Vector3d::Zero();
   Eigen::Matrix3d fix_cov_p = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d fix_cov_v = Eigen::Matrix3d::Identity();
+  // The fixes smoothed by their Doppler velocities (output before the GNSS-VI alignment and
+  // without VIO; the raw fix stays the WLS prior and the tight window's covariance floor).
+  bool has_smooth = false;
+  Eigen::Vector3d smooth_p_enu = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d smooth_cov_p = Eigen::Matrix3d::Identity();
   Eigen::Vector3d last_fix_ecef = Eigen::Vector3d::Zero();
   TimeNs last_epoch_t = 0;
   std::string gnss_wait_reason = "no GNSS epoch received yet";
@@ -220,6 +225,7 @@ struct Estimator::Impl {
     }
     has_anchor = false;
     has_fix = false;
+    has_smooth = false;
     fix_t = 0;
     last_epoch_t = 0;
     newest_input = 0;
@@ -412,11 +418,16 @@ struct Estimator::Impl {
         const Lla a = EcefToLla(anchor_ecef);
         R_enu_ecef = RotEnuFromEcef(a.lat_rad, a.lon_rad);
       }
+      const bool had_velocity = has_fix && has_velocity_fix;
+      const double dt_fix = has_fix ? NsToSec(t - fix_t) : 1e9;
+      const Eigen::Vector3d v_prev = fix_v_enu;
+      const Eigen::Matrix3d cov_v_prev = fix_cov_v;
       has_fix = true;
       fix_t = t;
       last_fix_ecef = r.p_ecef;
       fix_p_enu = R_enu_ecef * (r.p_ecef - anchor_ecef);
       fix_cov_p = R_enu_ecef * r.cov_p_ecef * R_enu_ecef.transpose();
+      has_velocity_fix = r.has_velocity;
       if (r.has_velocity) {
         fix_v_enu = R_enu_ecef * r.v_ecef;
         fix_cov_v = R_enu_ecef * r.cov_v_ecef * R_enu_ecef.transpose();
@@ -428,6 +439,7 @@ struct Estimator::Impl {
           heading_ok = true;
         }
       }
+      SmoothFix(had_velocity && r.has_velocity, dt_fix, v_prev, cov_v_prev);
       gnss_wait_reason.clear();
     }
     snap.gnss_epoch_t_ns = t;
@@ -461,6 +473,35 @@ struct Estimator::Impl {
     EmitPose(t);
   }
 
+  // Position-only Kalman filter on the fixes, propagated by the mean Doppler velocity of the two
+  // epochs (a Hatch-style smoother with Doppler in place of carrier phase, as RTKLIB's Doppler
+  // smoothing). Restarts from the raw fix across a gap, without velocities, or when the fix
+  // departs from the prediction beyond chi2(3 dof, 99.9 %) = 16.27.
+  bool has_velocity_fix = false;
+  void SmoothFix(bool propagate, double dt, const Eigen::Vector3d& v_prev, const Eigen::Matrix3d& cov_v_prev) {
+    const bool restart = !has_smooth || !propagate || !(dt > 0.0) || dt > opt.gnss.stale_after_s;
+    if (!restart) {
+      const Eigen::Vector3d x = smooth_p_enu + 0.5 * (v_prev + fix_v_enu) * dt;
+      // Velocity error integrated over the step, plus 0.1 m/s/sqrt(s) for what a constant mean
+      // velocity over the step does not model (accelerating vehicle).
+      const Eigen::Matrix3d P = smooth_cov_p + 0.25 * (cov_v_prev + fix_cov_v) * dt * dt +
+                                Eigen::Matrix3d::Identity() * 0.01 * dt;
+      const Eigen::Vector3d innov = fix_p_enu - x;
+      const Eigen::Matrix3d S = P + fix_cov_p;
+      const Eigen::Matrix3d S_inv = S.inverse();
+      if (innov.dot(S_inv * innov) <= 16.27 && S_inv.allFinite()) {
+        const Eigen::Matrix3d K = P * S_inv;
+        smooth_p_enu = x + K * innov;
+        smooth_cov_p = (Eigen::Matrix3d::Identity() - K) * P;
+        smooth_cov_p = 0.5 * (smooth_cov_p + smooth_cov_p.transpose());
+        return;
+      }
+    }
+    has_smooth = true;
+    smooth_p_enu = fix_p_enu;
+    smooth_cov_p = fix_cov_p;
+  }
+
   // Global pose from the latest per-epoch GNSS fix (no VIO, or VIO before GNSS-VI alignment).
   // Attitude from the IMU attitude filter (or VIO), yaw from the Doppler heading when known.
   bool FillFromFix(TimeNs t, const Eigen::Quaterniond& q_w_b, PoseEstimate* p) const {
@@ -469,7 +510,9 @@ struct Estimator::Impl {
     const double dt = NsToSec(t - fix_t);
     p->global_valid = true;
     p->anchor_ecef = anchor_ecef;
-    p->p_enu = fix_p_enu + fix_v_enu * dt;
+    // The smoothed position; the reported covariance stays the single fix's, because fix errors
+    // in a canyon are correlated over seconds and the filter's own covariance assumes them white.
+    p->p_enu = (has_smooth ? smooth_p_enu : fix_p_enu) + fix_v_enu * dt;
     p->v_enu = fix_v_enu;
     p->cov_p_enu = fix_cov_p + fix_cov_v * dt * dt;
     p->cov_v_enu = fix_cov_v;
