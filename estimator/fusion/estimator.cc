@@ -484,8 +484,8 @@ struct Estimator::Impl {
       const Eigen::Vector3d x = smooth_p_enu + 0.5 * (v_prev + fix_v_enu) * dt;
       // Velocity error integrated over the step, plus 0.1 m/s/sqrt(s) for what a constant mean
       // velocity over the step does not model (accelerating vehicle).
-      const Eigen::Matrix3d P = smooth_cov_p + 0.25 * (cov_v_prev + fix_cov_v) * dt * dt +
-                                Eigen::Matrix3d::Identity() * 0.01 * dt;
+      const Eigen::Matrix3d P =
+          smooth_cov_p + 0.25 * (cov_v_prev + fix_cov_v) * dt * dt + Eigen::Matrix3d::Identity() * 0.01 * dt;
       const Eigen::Vector3d innov = fix_p_enu - x;
       const Eigen::Matrix3d S = P + fix_cov_p;
       const Eigen::Matrix3d S_inv = S.inverse();
