@@ -122,14 +122,19 @@ TEST(Estimator, VioModeIgnoresGnssAndSky) {
   EXPECT_EQ(e->AddSkyImage(v).reason, InputReason::kIgnoredByMode);
 }
 
+// The synthetic constellation into the estimator and into `store` (which simulates the epochs).
+void LoadConstellation(Estimator* e, gnss::EphemerisStore* store) {
+  for (const auto& k : MakeConstellation(TestEpoch())) {
+    store->Add(k);
+    ASSERT_TRUE(e->AddEphemeris(k).ok());
+  }
+}
+
 // Feeds 200 Hz static IMU and 1 Hz GNSS from the synthetic constellation for `seconds`,
 // optionally shuffling arrival within the reorder window.
 void Feed(Estimator* e, int seconds, bool shuffle, int gnss_until_s = 1 << 30) {
   gnss::EphemerisStore store;
-  for (const auto& k : MakeConstellation(TestEpoch())) {
-    store.Add(k);
-    ASSERT_TRUE(e->AddEphemeris(k).ok());
-  }
+  LoadConstellation(e, &store);
   TruthReceiver rx;
   rx.p_ecef = TestReceiverEcef();
   struct In {
@@ -203,10 +208,7 @@ TEST(Estimator, GnssOnlyOutputIsDopplerSmoothed) {
   // (fix errors correlate over seconds in canyons; the filter assumes them white).
   auto e = Make(EstimatorMode::kGvins);
   gnss::EphemerisStore store;
-  for (const auto& k : MakeConstellation(TestEpoch())) {
-    store.Add(k);
-    ASSERT_TRUE(e->AddEphemeris(k).ok());
-  }
+  LoadConstellation(e.get(), &store);
   TruthReceiver rx;
   rx.p_ecef = TestReceiverEcef();
   std::mt19937 noise(5);
