@@ -146,6 +146,7 @@ struct Estimator::Impl {
   Eigen::Vector3d fix_v_enu = Eigen::Vector3d::Zero();
   Eigen::Matrix3d fix_cov_p = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d fix_cov_v = Eigen::Matrix3d::Identity();
+  bool has_velocity_fix = false;  // fix_v_enu / fix_cov_v are from the latest fix's Doppler
   // The fixes smoothed by their Doppler velocities (output before the GNSS-VI alignment and
   // without VIO; the raw fix stays the WLS prior and the tight window's covariance floor).
   bool has_smooth = false;
@@ -474,10 +475,9 @@ struct Estimator::Impl {
   }
 
   // Position-only Kalman filter on the fixes, propagated by the mean Doppler velocity of the two
-  // epochs (a Hatch-style smoother with Doppler in place of carrier phase, as RTKLIB's Doppler
-  // smoothing). Restarts from the raw fix across a gap, without velocities, or when the fix
-  // departs from the prediction beyond chi2(3 dof, 99.9 %) = 16.27.
-  bool has_velocity_fix = false;
+  // epochs (a Hatch-style smoother with Doppler in place of carrier phase). Restarts from the raw
+  // fix across a gap, without velocities, or when the fix departs from the prediction beyond
+  // chi2(3 dof, 99.9 %) = 16.27.
   void SmoothFix(bool propagate, double dt, const Eigen::Vector3d& v_prev, const Eigen::Matrix3d& cov_v_prev) {
     const bool restart = !has_smooth || !propagate || !(dt > 0.0) || dt > opt.gnss.stale_after_s;
     if (!restart) {
