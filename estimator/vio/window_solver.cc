@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <unordered_set>
 
 #include "estimator/vio/vio_estimator_impl.h"
 
@@ -122,12 +123,35 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
     // then a 2-row reprojection, so Ceres uses its statically sized Schur kernels. Its own
     // ordering picks an independent set that may include speed/bias blocks (15-row IMU rows)
     // and falls back to the fully dynamic eliminator.
+    //
+    // Every other block gets a group of its own, numbered in the order it was added to the
+    // problem: Ceres keeps a group as a std::set of addresses, so a shared group would order the
+    // reduced system's columns (and the rounding of its Cholesky) by heap address, and the
+    // result would change with the allocator's layout (session 8 measured 0.61-2.75 m of ATE
+    // on one binary and one dataset under different glibc malloc tunables).
+    // Problem::GetParameterBlocks is address-ordered too, so the blocks are numbered by their
+    // first appearance in the residual blocks, which are kept in the order they were added.
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
     std::vector<double*> blocks;
-    problem.GetParameterBlocks(&blocks);
+    {
+      std::vector<ceres::ResidualBlockId> residuals;
+      problem.GetResidualBlocks(&residuals);
+      std::unordered_set<const double*> seen;
+      std::vector<double*> in_residual;
+      for (const ceres::ResidualBlockId r : residuals) {
+        problem.GetParameterBlocksForResidualBlock(r, &in_residual);
+        for (double* b : in_residual)
+          if (seen.insert(b).second) blocks.push_back(b);
+      }
+      std::vector<double*> all;  // blocks without residuals (none expected) go last
+      problem.GetParameterBlocks(&all);
+      for (double* b : all)
+        if (seen.insert(b).second) blocks.push_back(b);
+    }
     const double* d0 = inv_depth_.data();
     const double* d1 = d0 + inv_depth_.size();
-    for (double* b : blocks) ordering->AddElementToGroup(b, (b >= d0 && b < d1) ? 0 : 1);
+    int next_group = 1;
+    for (double* b : blocks) ordering->AddElementToGroup(b, (b >= d0 && b < d1) ? 0 : next_group++);
     so.linear_solver_ordering = ordering;
   }
   so.trust_region_strategy_type = ceres::DOGLEG;  // VINS-Mono / GVINS

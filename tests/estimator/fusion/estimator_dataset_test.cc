@@ -2,6 +2,7 @@
 // GNSS 10 Hz, camera 10 Hz): VIO through the facade, GNSS-VI yaw and anchor recovery, the sky
 // mask's NLOS verdicts never reaching a residual, and a GNSS outage with re-anchoring.
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -102,6 +103,35 @@ TEST(EstimatorDataset, GvinsRecoversYawOffsetAndAnchor) {
   EXPECT_LT(max_yaw_err * kRadToDeg, 3.0);
   EXPECT_LT(max_anchor_err, 3.0);
   EXPECT_LT(std::sqrt(sum_pos2 / n), 2.0);
+}
+
+TEST(EstimatorDataset, ResultDoesNotDependOnHeapLayout) {
+  // The same input must give the same output to the last bit, wherever the allocator puts the
+  // window's blocks: Ceres orders a shared elimination group by address, and the window is
+  // sensitive enough that a different rounding became a different trajectory (0.61-2.75 m ATE on
+  // one binary). Run twice, the second time with the heap shuffled by blocks that stay alive.
+  LOAD_OR_SKIP("street02", ds);
+  FeedConfig cfg;
+  cfg.max_seconds = 25.0;
+  const EstimatorOptions opt = OptionsFor(ds.info, "gvins");
+  const FeedResult a = FeedDataset(ds, opt, cfg);
+  ASSERT_TRUE(a.ok) << a.error;
+  std::vector<std::vector<char>> shuffle;
+  for (int i = 0; i < 3000; ++i) shuffle.emplace_back(16 + (i * 7919) % 4000);
+  for (size_t i = 0; i < shuffle.size(); i += 2) shuffle[i].clear(), shuffle[i].shrink_to_fit();
+  const FeedResult b = FeedDataset(ds, opt, cfg);
+  ASSERT_TRUE(b.ok) << b.error;
+  ASSERT_EQ(a.poses.size(), b.poses.size());
+  int global = 0;
+  for (size_t i = 0; i < a.poses.size(); ++i) {
+    ASSERT_EQ(a.poses[i].t_ns, b.poses[i].t_ns);
+    ASSERT_EQ(a.poses[i].global_valid, b.poses[i].global_valid) << "pose " << i;
+    global += a.poses[i].global_valid;
+    // Bitwise: any difference here grows into metres over a long run.
+    ASSERT_EQ(a.poses[i].p_w, b.poses[i].p_w) << "pose " << i << " at " << NsToSec(a.poses[i].t_ns - a.t0) << " s";
+    ASSERT_EQ(a.poses[i].p_ecef, b.poses[i].p_ecef) << "pose " << i << " at " << NsToSec(a.poses[i].t_ns - a.t0) << " s";
+  }
+  EXPECT_GT(global, 50);  // the GNSS window (anchor, clocks) was part of the solves
 }
 
 TEST(EstimatorDataset, NlosSatelliteNeverContributesAResidual) {
