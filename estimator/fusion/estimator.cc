@@ -23,6 +23,10 @@
 namespace skygvins::fusion {
 namespace {
 
+// The window's marginal covariance is recomputed about once a second of data
+// (VioOptions::provider_covariance_period_s); older than this, the fallback applies.
+constexpr double kMaxWindowCovarianceAgeS = 2.5;
+
 enum Sensor : int { kSensorImu = 0, kSensorFeatures, kSensorImage, kSensorGnss, kSensorSky, kNumSensors };
 const char* const kSensorNames[kNumSensors] = {"imu", "camera", "camera_image", "gnss", "sky"};
 
@@ -604,9 +608,17 @@ struct Estimator::Impl {
     // the distance, here 0.05 m/s per second of outage as a bound).
     const double outage = std::max(0.0, NsToSec(t - LastGnssUpdate()) - 1.0);
     const Eigen::Matrix3d growth = Eigen::Matrix3d::Identity() * (0.05 * outage) * (0.05 * outage);
+    const TimeNs cov_t = Tight() ? gnss_win->covariance_t_ns() : 0;
+    if (cov_t > 0 && std::abs(NsToSec(t - cov_t)) <= kMaxWindowCovarianceAgeS) {
+      // The window's marginal of the newest state (GnssWindowProvider::OnCovariance): all fused
+      // epochs, the prior, the VIO terms; in an outage it grows with the VIO's drift by itself.
+      p->cov_p_enu = R_enu_ecef_a * gnss_win->cov_p_ecef() * R_enu_ecef_a.transpose();
+      p->cov_v_enu = gnss_win->cov_v_enu();
+      return;
+    }
     if (Tight()) {
-      // The window's global position is held by GNSS: take the single-epoch fix covariance of the
-      // latest epoch (conservative: the window averages many epochs, but their errors correlate).
+      // No window marginal yet: the single-epoch fix covariance of the latest epoch (conservative:
+      // the window averages many epochs).
       p->cov_p_enu = fix_cov_p + Rz * p->cov_p_w * Rz.transpose() + growth;
     } else {
       const Eigen::Matrix4d& C = aligner.covariance();

@@ -41,6 +41,7 @@ void GnssWindowProvider::Deactivate() {
   in_prior_ = false;
   epochs_.clear();
   residuals_.clear();
+  cov_t_ = 0;
   last_fused_t_ = 0;
   newest_in_problem_t_ = 0;
   factors_last_ = 0;
@@ -214,6 +215,34 @@ void GnssWindowProvider::OnSolved(const vio::WindowParameters& w, bool usable) {
     }
     break;
   }
+}
+
+std::vector<double*> GnssWindowProvider::CovarianceBlocks() {
+  // Anchor and psi are in every problem once initialized; they carry information once GNSS
+  // factors are in the window or its prior (in an outage the prior alone: the marginal then
+  // grows with the VIO's drift since the last epoch).
+  if (!initialized_ || (factors_last_ == 0 && !in_prior_)) return {};
+  return {anchor_, &psi_};
+}
+
+void GnssWindowProvider::OnCovariance(const vio::WindowParameters& w, const Eigen::MatrixXd& cov) {
+  // cov: [δp_w (3), δθ (3), v_w (3), b_a (3), b_g (3), anchor (3), psi (1)] of the newest state.
+  if (cov.rows() != 19 || cov.cols() != 19 || w.num_states < 1) return;
+  // p_ecef = anchor + R_ecef_enu Rz(psi) p_w; dRz/dpsi p = Rz (e_z x p).
+  const Eigen::Vector3d p_w = PoseP(w.pose[w.num_states - 1]);
+  const Eigen::Matrix3d Rz = RotZ(psi_);
+  Eigen::Matrix<double, 3, 19> J = Eigen::Matrix<double, 3, 19>::Zero();
+  J.block<3, 3>(0, 0) = R_ecef_enu_ * Rz;
+  J.block<3, 3>(0, 15) = Eigen::Matrix3d::Identity();
+  J.col(18) = R_ecef_enu_ * Rz * Eigen::Vector3d(-p_w.y(), p_w.x(), 0.0);
+  cov_p_ecef_ = J * cov * J.transpose();
+  // v_enu = Rz(psi) v_w (the yaw term, |v| sigma_psi, is kept too).
+  const double* sb = w.speed_bias[w.num_states - 1];
+  Eigen::Matrix<double, 3, 19> Jv = Eigen::Matrix<double, 3, 19>::Zero();
+  Jv.block<3, 3>(0, 6) = Rz;
+  Jv.col(18) = Rz * Eigen::Vector3d(-sb[1], sb[0], 0.0);
+  cov_v_enu_ = Jv * cov * Jv.transpose();
+  cov_t_ = w.t_ns[w.num_states - 1];
 }
 
 void GnssWindowProvider::AddMarginalizationTerms(const vio::WindowParameters& w, vio::MarginalizationKind kind,

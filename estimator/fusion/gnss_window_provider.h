@@ -87,7 +87,16 @@ class GnssWindowProvider final : public vio::WindowFactorProvider {
   TimeNs residual_epoch_t_ns() const { return residual_t_; }
   const std::vector<Residual>& residuals() const { return residuals_; }
 
+  // Marginal covariance (ECEF, m^2) of the newest window state's body position in ECEF and of
+  // its velocity in ENU (m^2/s^2), from the whole window (OnCovariance), and the data time of
+  // that state; 0: none yet (or since the last reset).
+  TimeNs covariance_t_ns() const { return cov_t_; }
+  const Eigen::Matrix3d& cov_p_ecef() const { return cov_p_ecef_; }
+  const Eigen::Matrix3d& cov_v_enu() const { return cov_v_enu_; }
+
   // vio::WindowFactorProvider
+  std::vector<double*> CovarianceBlocks() override;
+  void OnCovariance(const vio::WindowParameters& window, const Eigen::MatrixXd& cov) override;
   void AddToProblem(const vio::WindowParameters& window, ceres::Problem* problem) override;
   void OnSolved(const vio::WindowParameters& window, bool usable) override;
   void AddMarginalizationTerms(const vio::WindowParameters& window, vio::MarginalizationKind kind, int leaving_index,
@@ -134,6 +143,9 @@ class GnssWindowProvider final : public vio::WindowFactorProvider {
   int factors_last_ = 0;
   TimeNs residual_t_ = 0;
   std::vector<Residual> residuals_;
+  TimeNs cov_t_ = 0;
+  Eigen::Matrix3d cov_p_ecef_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d cov_v_enu_ = Eigen::Matrix3d::Identity();
 };
 
 }  // namespace skygvins::fusion

@@ -54,6 +54,8 @@ class VioEstimator::Impl {
   void StatesToParameters();
   void ParametersToStates();
   bool Optimize(SolveTiming* timing);
+  // After a usable solve: the joint covariance the providers asked for (window_factor_provider.h).
+  void ProviderCovariance(ceres::Problem* problem, const std::vector<double*>& blocks, const WindowParameters& wp);
   void Marginalize(MarginalizationKind kind);
   void ComputeNewestCovariance();
   bool GaugeObserved() const;
@@ -94,6 +96,7 @@ class VioEstimator::Impl {
   FirstEstimates fej_;  // first estimates of the prior's blocks (opt_.first_estimate_jacobians)
   TimeNs fej_from_ns_ = 0;  // first estimates are recorded from this frame time on
   int last_tracked_count_ = 0;
+  TimeNs last_provider_cov_t_ = 0;  // data time of the last ProviderCovariance
   // The initial accelerometer-bias prior (opt_.init_acc_bias_sigma) is still a separate factor
   // on state 0; it moves into prior_ at the first marginalization of the oldest state.
   bool bias_prior_pending_ = false;

@@ -52,6 +52,8 @@ bool VioOptions::IsValid(std::string* why) const {
   if (max_iterations < 1) return fail("max_iterations", max_iterations, "needs >= 1");
   if (!(function_tolerance > 0.0 && function_tolerance < 1.0))
     return fail("function_tolerance", function_tolerance, "needs to be in (0, 1)");
+  if (!NonNegativeFinite(provider_covariance_period_s))
+    return fail("provider_covariance_period_s", provider_covariance_period_s, "needs >= 0 (0 = after every solve)");
   if (!NonNegativeFinite(max_solver_time_s))
     return fail("max_solver_time_s", max_solver_time_s, "needs >= 0 (0 = no wall-clock budget)");
   if (!Positive(bias_reintegrate_acc)) return fail("bias_reintegrate_acc", bias_reintegrate_acc, "needs > 0");

@@ -96,6 +96,10 @@ struct VioOptions {
   // max_iterations only, so a run is reproducible and independent of machine load. A real-time
   // deployment may set GVINS's 0.04 s; results then depend on CPU load.
   double max_solver_time_s = 0.0;
+  // Joint covariance of the newest state with the providers' blocks (fusion: the global
+  // position's marginal) at most once per this much data time, because it costs a full
+  // Jacobian evaluation and a dense factorization; 0 = after every solve.
+  double provider_covariance_period_s = 1.0;
   double bias_reintegrate_acc = 0.10;  // re-integrate when |Δba| exceeds (VINS-Mono repropagate)
   double bias_reintegrate_gyr = 0.01;  // rad/s
   double max_imu_gap_s = 0.5;       // never integrate across a longer gap (reset instead)

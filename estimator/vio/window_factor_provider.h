@@ -9,7 +9,7 @@
 //      biases, drift, yaw offset, anchor, ...) and residual blocks (pseudorange, Doppler,
 //      clock) to that problem; it may reference window->pose[i] / speed_bias[i].
 //   3. ceres::Solve; VIO reads back its states; providers read back theirs (the blocks are
-//      their own memory) in OnSolved().
+//      their own memory) in OnSolved(), after OnCovariance() if they asked for a covariance.
 //   4. When the window is full, one state leaves (kind, leaving_index). VIO adds its terms
 //      that touch the leaving state to a MarginalizationInfo, then every provider's
 //      AddMarginalizationTerms() adds its terms (new cost function objects, owned by the
@@ -22,6 +22,8 @@
 // MarginalizationInfo every 7-double block is treated as a pose, every other one as Euclidean.
 #include <unordered_map>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "estimator/common/time.h"
 
@@ -54,6 +56,14 @@ class WindowFactorProvider {
   virtual void AddToProblem(const WindowParameters& window, ceres::Problem* problem) = 0;
   // Step 3: the solve finished (usable=false: it failed and VIO restored its previous states).
   virtual void OnSolved(const WindowParameters& /*window*/, bool /*usable*/) {}
+  // Step 3b: own blocks whose joint marginal covariance with the newest state the provider
+  // wants after a usable solve (e.g. anchor and yaw offset); empty = none. At most once per
+  // VioOptions::provider_covariance_period_s of data.
+  virtual std::vector<double*> CovarianceBlocks() { return {}; }
+  // The joint covariance, in tangent space, of [newest pose (6: δp_w, δθ), newest speed-bias
+  // (9), CovarianceBlocks()...] at the solution, from the whole window's information (every
+  // residual with its robust weight, the prior, inverse depths eliminated).
+  virtual void OnCovariance(const WindowParameters& /*window*/, const Eigen::MatrixXd& /*cov*/) {}
   // Step 4: add terms touching the leaving state (and own blocks to drop with it).
   virtual void AddMarginalizationTerms(const WindowParameters& window, MarginalizationKind kind,
                                        int leaving_index, MarginalizationInfo* info) = 0;

@@ -1,17 +1,41 @@
 // The Ceres side of VioEstimator: window problem, marginalization, covariance.
 #include <ceres/ceres.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "estimator/vio/vio_estimator_impl.h"
+#include "estimator/vio/window_covariance.h"
 
 namespace skygvins::vio {
 namespace {
+
+// The problem's parameter blocks in a layout-independent order: by first appearance in the
+// residual blocks, which Ceres keeps in the order they were added (Problem::GetParameterBlocks
+// is ordered by address). Blocks without residuals, none expected, go last.
+std::vector<double*> ProgramOrderBlocks(const ceres::Problem& problem) {
+  std::vector<double*> blocks;
+  std::vector<ceres::ResidualBlockId> residuals;
+  problem.GetResidualBlocks(&residuals);
+  std::unordered_set<const double*> seen;
+  std::vector<double*> in_residual;
+  for (const ceres::ResidualBlockId r : residuals) {
+    problem.GetParameterBlocksForResidualBlock(r, &in_residual);
+    for (double* b : in_residual)
+      if (seen.insert(b).second) blocks.push_back(b);
+  }
+  std::vector<double*> all;
+  problem.GetParameterBlocks(&all);
+  for (double* b : all)
+    if (seen.insert(b).second) blocks.push_back(b);
+  return blocks;
+}
 
 double Yaw(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 constexpr double kGaugeSqrtInfo = 1e3;  // 1 mm / 1 mrad of state 0 per unit residual
@@ -116,6 +140,7 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
   for (WindowFactorProvider* p : providers_) p->AddToProblem(wp, &problem);
   const auto t1 = std::chrono::steady_clock::now();
 
+  const std::vector<double*> blocks = ProgramOrderBlocks(problem);
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
   if (fi > 0) {
@@ -130,24 +155,8 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
     // result would change with the allocator's layout (session 8 measured 0.61-2.75 m of ATE
     // on one binary and one dataset under different glibc malloc tunables).
     // Problem::GetParameterBlocks is address-ordered too, so the blocks are numbered by their
-    // first appearance in the residual blocks, which are kept in the order they were added.
+    // first appearance in the residual blocks (ProgramOrderBlocks).
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    std::vector<double*> blocks;
-    {
-      std::vector<ceres::ResidualBlockId> residuals;
-      problem.GetResidualBlocks(&residuals);
-      std::unordered_set<const double*> seen;
-      std::vector<double*> in_residual;
-      for (const ceres::ResidualBlockId r : residuals) {
-        problem.GetParameterBlocksForResidualBlock(r, &in_residual);
-        for (double* b : in_residual)
-          if (seen.insert(b).second) blocks.push_back(b);
-      }
-      std::vector<double*> all;  // blocks without residuals (none expected) go last
-      problem.GetParameterBlocks(&all);
-      for (double* b : all)
-        if (seen.insert(b).second) blocks.push_back(b);
-    }
     const double* d0 = inv_depth_.data();
     const double* d1 = d0 + inv_depth_.size();
     int next_group = 1;
@@ -197,8 +206,142 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
     timing->visual_inlier_ratio = n_all > 0 ? static_cast<double>(n_in) / n_all : 1.0;
     ParametersToStates();
   }
+  if (usable) ProviderCovariance(&problem, blocks, wp);
   for (WindowFactorProvider* p : providers_) p->OnSolved(wp, usable);
   return usable;
+}
+
+void VioEstimator::Impl::ProviderCovariance(ceres::Problem* problem, const std::vector<double*>& blocks,
+                                            const WindowParameters& wp) {
+  std::vector<std::pair<WindowFactorProvider*, std::vector<double*>>> asks;
+  for (WindowFactorProvider* p : providers_) {
+    std::vector<double*> b = p->CovarianceBlocks();
+    if (!b.empty()) asks.emplace_back(p, std::move(b));
+  }
+  const TimeNs t = wp.t_ns[N_];
+  if (asks.empty() || (last_provider_cov_t_ > 0 && t >= last_provider_cov_t_ &&
+                       NsToSec(t - last_provider_cov_t_) < opt_.provider_covariance_period_s))
+    return;
+  // Newest pose (6) and speed-bias (9), then each provider's blocks.
+  std::vector<double*> wanted = {pose_par_[N_].data(), sb_par_[N_].data()};
+  std::vector<int> start;
+  int dim = 15;
+  for (const auto& [p, bl] : asks) {
+    start.push_back(dim);
+    for (double* b : bl) {
+      wanted.push_back(b);
+      dim += problem->HasParameterBlock(b) ? problem->ParameterBlockTangentSize(b) : 0;
+    }
+  }
+  Eigen::MatrixXd C;
+  if (!MarginalCovariance(problem, blocks, inv_depth_.data(), inv_depth_.data() + inv_depth_.size(), wanted, &C))
+    return;
+  last_provider_cov_t_ = t;
+  for (size_t a = 0; a < asks.size(); ++a) {
+    // Rows/columns of this provider: the 15 of the newest state, then its own.
+    const int s0 = start[a];
+    const int s1 = a + 1 < asks.size() ? start[a + 1] : dim;
+    std::vector<int> idx;
+    for (int i = 0; i < 15; ++i) idx.push_back(i);
+    for (int i = s0; i < s1; ++i) idx.push_back(i);
+    Eigen::MatrixXd Ca(idx.size(), idx.size());
+    for (size_t i = 0; i < idx.size(); ++i)
+      for (size_t j = 0; j < idx.size(); ++j) Ca(i, j) = C(idx[i], idx[j]);
+    asks[a].first->OnCovariance(wp, Ca);
+  }
+}
+
+bool MarginalCovariance(ceres::Problem* problem, const std::vector<double*>& blocks, const double* eliminate_begin,
+                        const double* eliminate_end, const std::vector<double*>& wanted, Eigen::MatrixXd* cov) {
+  for (double* b : wanted)
+    if (!problem->HasParameterBlock(b) || (b >= eliminate_begin && b < eliminate_end)) return false;
+  // Full Jacobian at the current values, columns in tangent space, blocks in the given order.
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = blocks;
+  eo.apply_loss_function = true;
+  eo.num_threads = 1;
+  ceres::CRSMatrix crs;
+  double cost = 0.0;
+  if (!problem->Evaluate(eo, &cost, nullptr, nullptr, &crs)) return false;
+  std::vector<int> col_kind(crs.num_cols, 0);  // >= 0: dense index; -1 - k: eliminated block k
+  std::unordered_map<const double*, int> dense_off;
+  int nd = 0, nr = 0;
+  for (double* b : blocks) {
+    const int ts = problem->ParameterBlockTangentSize(b);
+    const int c0 = nd + nr;
+    if (nd + nr + ts > crs.num_cols) return false;
+    if (b >= eliminate_begin && b < eliminate_end) {
+      if (ts != 1) return false;
+      col_kind[c0] = -1 - nd;
+      ++nd;
+    } else {
+      dense_off[b] = nr;
+      for (int c = 0; c < ts; ++c) col_kind[c0 + c] = nr + c;
+      nr += ts;
+    }
+  }
+  if (nd + nr != crs.num_cols) return false;
+  // H = J^T J per row: dense block Hrr, eliminated diagonal hdd, their coupling hdr.
+  Eigen::MatrixXd Hrr = Eigen::MatrixXd::Zero(nr, nr);
+  std::vector<double> hdd(nd, 0.0);
+  std::vector<std::vector<std::pair<int, double>>> hdr(nd);
+  std::vector<std::pair<int, double>> row_dense;
+  for (int r = 0; r < crs.num_rows; ++r) {
+    row_dense.clear();
+    int elim = -1;
+    double je = 0.0;
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k) {
+      const int kind = col_kind[crs.cols[k]];
+      const double v = crs.values[k];
+      if (kind >= 0) {
+        row_dense.emplace_back(kind, v);
+      } else if (elim < 0 || -1 - kind == elim) {
+        elim = -1 - kind;
+        je += v;
+      } else {
+        return false;  // two eliminated blocks in one residual
+      }
+    }
+    for (const auto& [a, va] : row_dense)
+      for (const auto& [b, vb] : row_dense) Hrr(a, b) += va * vb;
+    if (elim >= 0) {
+      hdd[elim] += je * je;
+      for (const auto& [a, va] : row_dense) hdr[elim].emplace_back(a, je * va);
+    }
+  }
+  std::vector<std::pair<int, double>> h;
+  for (int d = 0; d < nd; ++d) {
+    if (!(hdd[d] > 0.0)) continue;  // unconstrained: contributes nothing
+    std::sort(hdr[d].begin(), hdr[d].end());
+    h.clear();
+    for (const auto& e : hdr[d]) {
+      if (!h.empty() && h.back().first == e.first) h.back().second += e.second;
+      else h.push_back(e);
+    }
+    for (const auto& [a, va] : h)
+      for (const auto& [b, vb] : h) Hrr(a, b) -= va * vb / hdd[d];
+  }
+  std::vector<int> sel;
+  for (double* b : wanted) {
+    const int off = dense_off.at(b);
+    for (int c = 0; c < problem->ParameterBlockTangentSize(b); ++c) sel.push_back(off + c);
+  }
+  // A gauge left weakly fixed only stretches gauge directions; a relative floor keeps the
+  // factorization defined (1e-12 of each diagonal entry, of the largest one where it is 0).
+  const double empty_floor = 1e-12 * std::max(1.0, Hrr.diagonal().maxCoeff());
+  for (int i = 0; i < nr; ++i) Hrr(i, i) += Hrr(i, i) > 0.0 ? 1e-12 * Hrr(i, i) : empty_floor;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(Hrr);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+  const int m = static_cast<int>(sel.size());
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nr, m);
+  for (int i = 0; i < m; ++i) E(sel[i], i) = 1.0;
+  const Eigen::MatrixXd X = ldlt.solve(E);
+  Eigen::MatrixXd C(m, m);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) C(i, j) = 0.5 * (X(sel[i], j) + X(sel[j], i));
+  if (!C.allFinite()) return false;
+  *cov = C;
+  return true;
 }
 
 void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
