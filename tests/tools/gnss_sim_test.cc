@@ -156,6 +156,50 @@ TEST(GnssSim, PseudorangesFollowTheModelAndTruth) {
   EXPECT_GT(n_los, 3000);
   EXPECT_GT(n_nlos, 100);  // a deep canyon: reflections are common
   EXPECT_LT(max_res, 0.01);  // 3-decimal RINEX rounding + truth rounding
+
+  // LOS Doppler is the rate of the true geometric range: the range-rate it implies (minus the
+  // receiver and satellite clock drifts), integrated by Simpson's rule over 2 s, must give the
+  // change of the light-time range of gnss_truth.csv. (A Sagnac-rate term added on top of the
+  // rotated geometry counted the Earth rotation twice: 1-4 mm/s.)
+  std::map<SatId, std::vector<std::pair<const gnss::ObsEpoch*, const gnss::SatObs*>>> by_sat;
+  for (const auto& e : epochs)
+    for (const auto& s : e.sats) by_sat[s.sat].push_back({&e, &s});
+  const int kSteps = 20;  // 20 epochs of 0.1 s (even, for Simpson)
+  int n_windows = 0;
+  double max_rate_err = 0;
+  for (const auto& [sat, obs] : by_sat) {
+    for (size_t i0 = 0; i0 + kSteps < obs.size(); i0 += kSteps) {
+      bool ok = true;
+      std::vector<double> rate(kSteps + 1);
+      for (int k = 0; k <= kSteps && ok; ++k) {
+        const gnss::ObsEpoch& e = *obs[i0 + k].first;
+        const gnss::SatObs& so = *obs[i0 + k].second;
+        const auto* t = tmap.at({e.time.gpst_ns(), sat});
+        ok = t->label == dataset::SignalLabel::kLos &&
+             e.time.gpst_ns() - obs[i0].first->time.gpst_ns() == k * 100'000'000LL;
+        if (!ok) break;
+        const auto& sig = so.signals.at(0);
+        const double lambda = kSpeedOfLight / gnss::CarrierFrequencyHz(sat.system, sig.band, so.glo_freq_channel);
+        const auto* c = cmap.at(e.time.gpst_ns());
+        gnss::SatState ss;
+        ok = gnss::ComputeSatState(nav, sat, e.time - c->bias_m[0] / kSpeedOfLight - t->range_m / kSpeedOfLight, &ss) ==
+             gnss::EphStatus::kOk;
+        rate[k] = -lambda * sig.doppler_hz - c->drift_mps + kSpeedOfLight * ss.clock_drift;
+      }
+      if (!ok) continue;
+      double integral = rate[0] + rate[kSteps];
+      for (int k = 1; k < kSteps; ++k) integral += (k % 2 ? 4.0 : 2.0) * rate[k];
+      integral *= 0.1 / 3.0;
+      const double d_range = tmap.at({obs[i0 + kSteps].first->time.gpst_ns(), sat})->range_m -
+                             tmap.at({obs[i0].first->time.gpst_ns(), sat})->range_m;
+      max_rate_err = std::max(max_rate_err, std::abs(integral - d_range) / (kSteps * 0.1));
+      ++n_windows;
+    }
+  }
+  EXPECT_GT(n_windows, 100);
+  // 1.5 mm/s measured: the first-order range rate (satellite velocity without the (1 - dtau/dt)
+  // light-time factor, as the estimator models it) + RINEX rounding; the double count gave 3+ mm/s.
+  EXPECT_LT(max_rate_err, 2.0e-3) << "m/s, mean over 2 s";
   fs::remove_all(dir);
 }
 

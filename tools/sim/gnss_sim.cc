@@ -187,7 +187,11 @@ class GnssHook final : public SensorHook {
       double pr = rho + kSpeedOfLight * (clk_bias_s_ + isb_s_[si]) - kSpeedOfLight * (ss.clock_bias_s - gd) +
                   tr.iono_m + tr.tropo_m + path.extra_m;
       if (!ctx_.opt.noiseless) pr += rng_.Normal(info.gnss.code_noise_m * sigma_scale);
-      // Range rate of the path actually travelled (mirror image for NLOS) plus the Sagnac rate.
+      // Range rate of the path actually travelled (mirror image for NLOS). p_s and v_s are
+      // already rotated into the reception-time frame, so the Earth rotation is in u.(v_s - v_r);
+      // RTKLIB's Sagnac rate term belongs to the unrotated form and added here it counted the
+      // rotation twice (1-4 mm/s per satellite against a numerically differentiated light-time
+      // solution; the estimator's Doppler factor, rotated form, is within 1 mm/s of it).
       Eigen::Vector3d v_rx = v_r, p_rx = p_r;
       if (path.extra_m > 0) {
         const Eigen::Vector3d v_m_enu = v_ant - 2.0 * path.normal.dot(v_ant) * path.normal;
@@ -195,9 +199,7 @@ class GnssHook final : public SensorHook {
         p_rx = EnuToEcef(path.mirror_enu, anchor_ecef_);
       }
       const Eigen::Vector3d u = (p_s - p_rx).normalized();
-      const double sagnac_rate = kOmegaEarth / kSpeedOfLight *
-                                 (v_s.x() * p_rx.y() + p_s.x() * v_rx.y() - v_s.y() * p_rx.x() - p_s.y() * v_rx.x());
-      const double range_rate = u.dot(v_s - v_rx) + sagnac_rate + kSpeedOfLight * (clk_drift_ - ss.clock_drift);
+      const double range_rate = u.dot(v_s - v_rx) + kSpeedOfLight * (clk_drift_ - ss.clock_drift);
       double dop = -range_rate * f / kSpeedOfLight;
       if (!ctx_.opt.noiseless) dop += rng_.Normal(info.gnss.doppler_noise_hz * sigma_scale);
       gnss::SatObs so;
