@@ -2,6 +2,7 @@
 // GNSS 10 Hz, camera 10 Hz): VIO through the facade, GNSS-VI yaw and anchor recovery, the sky
 // mask's NLOS verdicts never reaching a residual, and a GNSS outage with re-anchoring.
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -72,7 +73,7 @@ TEST(EstimatorDataset, GvinsRecoversYawOffsetAndAnchor) {
   const Lla a = EcefToLla(anchor);
   const Eigen::Matrix3d R_enu_ecef = RotEnuFromEcef(a.lat_rad, a.lon_rad);
   int n = 0;
-  double max_yaw_err = 0, sum_pos2 = 0, max_anchor_err = 0;
+  double max_yaw_err = 0, sum_pos2 = 0, max_anchor_err = 0, sum_var = 0;
   for (const PoseEstimate& p : r.poses) {
     if (!p.global_valid || !p.valid || NsToSec(p.t_ns - r.t0) < 20.0) continue;
     dataset::StampedPose g;
@@ -87,6 +88,7 @@ TEST(EstimatorDataset, GvinsRecoversYawOffsetAndAnchor) {
     const Eigen::Vector3d anchor_est_enu = R_enu_ecef * (p.anchor_ecef - anchor);
     max_anchor_err = std::max(max_anchor_err, (anchor_est_enu - anchor_truth_enu).head<2>().norm());
     sum_pos2 += (R_enu_ecef * (p.p_ecef - anchor) - g.p).squaredNorm();
+    sum_var += p.cov_p_enu.trace();
     // The global outputs describe one point: LLA is p_ecef, p_enu is p_ecef in the ENU frame at
     // the published (estimated, moving) anchor, and the anchor itself is where p_w = 0 maps.
     const Lla a_est = EcefToLla(p.anchor_ecef);
@@ -103,6 +105,14 @@ TEST(EstimatorDataset, GvinsRecoversYawOffsetAndAnchor) {
   EXPECT_LT(max_yaw_err * kRadToDeg, 3.0);
   EXPECT_LT(max_anchor_err, 3.0);
   EXPECT_LT(std::sqrt(sum_pos2 / n), 2.0);
+  // The reported covariance describes the error to within a factor of a few: the window's
+  // marginal (about 2-4x optimistic in sigma on 360 s runs, bench/table3/README.md), not the
+  // single-epoch fix's metres (which was 10-100x pessimistic).
+  const double ratio = std::sqrt(sum_pos2 / sum_var);
+  std::printf("bridge01 gvins, 20-60 s: position error RMS %.3f m, reported sigma RMS %.3f m\n", std::sqrt(sum_pos2 / n),
+              std::sqrt(sum_var / n));
+  EXPECT_GT(ratio, 0.3) << "reported sigma far larger than the error";
+  EXPECT_LT(ratio, 8.0) << "reported sigma far smaller than the error";
 }
 
 TEST(EstimatorDataset, ResultDoesNotDependOnHeapLayout) {
