@@ -12,6 +12,11 @@ namespace {
 
 Eigen::Matrix3d RotZ(double psi) { return Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
+// The factor with first-estimate Jacobians where the window asks for them.
+ceres::CostFunction* Fej(const vio::WindowParameters& w, ceres::CostFunction* c, const std::vector<double*>& blocks) {
+  return w.first_estimates ? w.first_estimates(c, blocks) : c;
+}
+
 Eigen::Vector3d PoseP(const double* pose) { return Eigen::Vector3d(pose[0], pose[1], pose[2]); }
 Eigen::Quaterniond PoseQ(const double* pose) {
   return Eigen::Quaterniond(pose[6], pose[3], pose[4], pose[5]).normalized();
@@ -123,22 +128,24 @@ int GnssWindowProvider::AddEpochFactors(const vio::WindowParameters& w, Epoch* e
   for (const GnssMeasurement& m : e->meas) {
     if (!e->has_clk[m.clock_index]) continue;
     double* clk = &e->clk[m.clock_index];
+    const std::vector<double*> pr_blocks = {pi, pj, &psi_, anchor_, clk};
     if (problem) {
-      problem->AddResidualBlock(new PseudorangeFactor(m, tau, opt_.lever_arm_b, R_ecef_enu_), loss_.get(), pi, pj,
-                                &psi_, anchor_, clk);
+      problem->AddResidualBlock(Fej(w, new PseudorangeFactor(m, tau, opt_.lever_arm_b, R_ecef_enu_), pr_blocks),
+                                loss_.get(), pr_blocks);
     } else {
       // Blocks: pose_i (the leaving state, i == 0), pose_j, psi, anchor, clock -> drop pose_i, clock.
-        info->AddResidualBlock(new PseudorangeFactor(m, tau, opt_.lever_arm_b, R_ecef_enu_), NewLoss(),
-                             {pi, pj, &psi_, anchor_, clk}, {0, 4});
+      info->AddResidualBlock(Fej(w, new PseudorangeFactor(m, tau, opt_.lever_arm_b, R_ecef_enu_), pr_blocks),
+                             NewLoss(), pr_blocks, {0, 4});
     }
     ++added;
     if (!m.has_doppler) continue;
+    const std::vector<double*> dop_blocks = {pi, si, pj, sj, &psi_, anchor_, &e->drift};
     if (problem) {
-      problem->AddResidualBlock(new DopplerFactor(m, tau, opt_.lever_arm_b, R_ecef_enu_), loss_.get(), pi, si, pj, sj,
-                                &psi_, anchor_, &e->drift);
+      problem->AddResidualBlock(Fej(w, new DopplerFactor(m, tau, opt_.lever_arm_b, R_ecef_enu_), dop_blocks),
+                                loss_.get(), dop_blocks);
     } else {
-      info->AddResidualBlock(new DopplerFactor(m, tau, opt_.lever_arm_b, R_ecef_enu_), NewLoss(),
-                             {pi, si, pj, sj, &psi_, anchor_, &e->drift}, {0, 1, 6});
+      info->AddResidualBlock(Fej(w, new DopplerFactor(m, tau, opt_.lever_arm_b, R_ecef_enu_), dop_blocks), NewLoss(),
+                             dop_blocks, {0, 1, 6});
     }
     ++added;
   }

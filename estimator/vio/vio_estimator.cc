@@ -510,6 +510,8 @@ WindowParameters VioEstimator::Impl::MakeWindowParameters(int num_states) {
     w.pose.push_back(pose_par_[i].data());
     w.speed_bias.push_back(sb_par_[i].data());
   }
+  if (opt_.first_estimate_jacobians && opt_.provider_first_estimates)
+    w.first_estimates = [this](ceres::CostFunction* c, const std::vector<double*>& b) { return Fej(c, b); };
   return w;
 }
 

@@ -100,6 +100,11 @@ struct VioOptions {
   // position's marginal) at most once per this much data time, because it costs a full
   // Jacobian evaluation and a dense factorization; 0 = after every solve.
   double provider_covariance_period_s = 1.0;
+  // First-estimate Jacobians also for the providers' blocks in the prior (anchor, yaw offset,
+  // clocks) and for the providers' factors on every block in the prior. Off: measured neutral
+  // (360 s seed 1, ATE street01 gvins 0.305 -> 0.305, otsu 0.218 -> 0.220, street02 gvins
+  // 0.665 -> 0.635, otsu 0.291 -> 0.304 m; NEES 22 -> 17, 12 -> 10, 45 -> 38, 6 -> 7) at ~5 % CPU.
+  bool provider_first_estimates = false;
   double bias_reintegrate_acc = 0.10;  // re-integrate when |Δba| exceeds (VINS-Mono repropagate)
   double bias_reintegrate_gyr = 0.01;  // rad/s
   double max_imu_gap_s = 0.5;       // never integrate across a longer gap (reset instead)

@@ -20,6 +20,7 @@
 // Pose blocks are 7 doubles [p_w_b (3), q_w_b (x, y, z, w)] with a right-perturbation
 // manifold (tangent 6); speed-bias blocks are 9 doubles [v_w, b_a, b_g]. In a
 // MarginalizationInfo every 7-double block is treated as a pose, every other one as Euclidean.
+#include <functional>
 #include <unordered_map>
 #include <vector>
 
@@ -28,6 +29,7 @@
 #include "estimator/common/time.h"
 
 namespace ceres {
+class CostFunction;
 class Problem;
 }  // namespace ceres
 
@@ -42,6 +44,11 @@ struct WindowParameters {
   std::vector<double*> pose;        // 7 doubles each
   std::vector<double*> speed_bias;  // 9 doubles each
   bool is_full = false;             // window_size + 1 states
+  // Wraps a factor (taking ownership) so that its Jacobians are taken at the first estimates of
+  // those of its blocks that are in the marginalization prior (first_estimates.h): providers'
+  // factors must use it too, or they add information along the prior's frozen directions.
+  // Empty when first-estimate Jacobians are off.
+  std::function<ceres::CostFunction*(ceres::CostFunction*, const std::vector<double*>&)> first_estimates;
 };
 
 enum class MarginalizationKind {

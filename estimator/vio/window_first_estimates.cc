@@ -21,13 +21,13 @@ void VioEstimator::Impl::RecordFirstEstimates(const std::vector<const double*>& 
   if (!opt_.first_estimate_jacobians || !prior_) return;
   fej_.Slide(leaving, shift);
   if (t_[N_] < fej_from_ns_) return;
-  // A block entering the prior keeps the value it was linearized at. Only the window's own
-  // pose and speed-bias blocks: provider blocks are linearized by their providers.
+  // A block entering the prior keeps the value it was linearized at: the window's own pose and
+  // speed-bias blocks, and the providers' blocks when their factors use the first estimates too.
   const std::vector<double*> kept = prior_->KeptBlocks(shift);
   for (size_t b = 0; b < kept.size(); ++b) {
     bool own = false;
     for (int i = 0; i <= N_ && !own; ++i) own = kept[b] == pose_par_[i].data() || kept[b] == sb_par_[i].data();
-    if (!own) continue;
+    if (!own && !opt_.provider_first_estimates) continue;
     const double* x = prior_->kept_values()[b].data();
     if (!fej_.RelinearizeIfFar(kept[b], x, prior_->kept_sizes()[b], opt_.first_estimate_max_rotation_deg * M_PI / 180.0,
                                opt_.first_estimate_max_velocity))
