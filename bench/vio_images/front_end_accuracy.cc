@@ -11,12 +11,18 @@
 // at best: the RMS reprojection error of the one 3D point that fits its pixels best with the true
 // poses (linear triangulation); a track that slides along an edge or jumps has no such point.
 //   front_end_accuracy --scenario street01 --seed 1 --t0 30 --t1 60 [--front-end key=value]...
-//   front_end_accuracy --dataset DIR [--t0 S] [--t1 S] [--tracks-out tracks.csv [--oracle-max-rms PX]]
+//   front_end_accuracy --dataset DIR [--t0 S] [--t1 S] [--tracks-out tracks.csv [--oracle-max-rms PX]
+//                      [--truth-pixels SIGMA_PX [--truth-kinds rfbe]]]
 // With --dataset the frames are the dataset's own images (cam0/data, `skygvins sim --forward-images`;
 // scenario and seed from its dataset.yaml; only depth is rendered), and --tracks-out writes the front
 // end's features in the cam0/tracks.csv format, optionally without the tracks whose consistency is
 // worse than PX (an oracle, to measure what such tracks cost the estimator: bench/vio/vio_run on a
-// copy of the dataset with this tracks.csv).
+// copy of the dataset with this tracks.csv). With --truth-pixels the written tracks keep the front end's
+// ids, births and deaths but every pixel is the true projection of the track's start point plus Gaussian
+// noise of SIGMA_PX (tracks without a start point, on depth edges, are left out): it separates what the
+// front end's pixel errors cost the estimator from what its choice and lifetime of tracks cost.
+// --truth-kinds limits that to tracks on road (r), facade (f) and background (b); the others keep the
+// front end's pixels; depth-edge tracks are left out only with e (default rfbe: all of them).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +30,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -89,7 +96,8 @@ int main(int argc, char** argv) {
   double t0 = 30, t1 = 60;
   vio::FrontEndOptions fe;
   std::string err, dataset_dir, tracks_out;
-  double oracle_max_rms = 0;
+  double oracle_max_rms = 0, truth_sigma = -1;
+  std::string truth_kinds = "rfbe";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -103,6 +111,8 @@ int main(int argc, char** argv) {
     else if (a == "--dataset") dataset_dir = next();
     else if (a == "--tracks-out") tracks_out = next();
     else if (a == "--oracle-max-rms") oracle_max_rms = std::atof(next().c_str());
+    else if (a == "--truth-pixels") truth_sigma = std::atof(next().c_str());
+    else if (a == "--truth-kinds") truth_kinds = next();
     else if (a == "--front-end") {
       if (!vio_images::ApplyFrontEnd(next(), &fe, &err)) Die(err, 2);
     } else
@@ -165,12 +175,22 @@ int main(int argc, char** argv) {
     }
     return std::sqrt(ss / static_cast<double>(tr.obs.size()));
   };
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, std::max(truth_sigma, 0.0));
   auto finish = [&](uint64_t id, const Track& tr) {
     Stats& s = st[tr.kind];
     s.lifetime.push_back(tr.age);
     const double r = tr.obs.size() >= 5 ? consistency(tr) : 0.0;
-    if (!tracks_out.empty() && (oracle_max_rms <= 0 || r <= oracle_max_rms))
-      for (const auto& [f, z] : tr.obs) out_rows.push_back({frame_t[f], static_cast<int64_t>(id), z.x(), z.y()});
+    if (!tracks_out.empty() && (oracle_max_rms <= 0 || r <= oracle_max_rms)) {
+      for (const auto& [f, z] : tr.obs) {
+        Eigen::Vector2d px = z;
+        if (truth_sigma >= 0 && truth_kinds.find("rfbe"[tr.kind]) != std::string::npos) {
+          if (tr.kind == kEdge || !project(poses_c_w[f], tr.X_w, &px)) continue;
+          px += Eigen::Vector2d(noise(rng), noise(rng));
+        }
+        out_rows.push_back({frame_t[f], static_cast<int64_t>(id), px.x(), px.y()});
+      }
+    }
     if (tr.obs.size() < 5) return;
     s.rms.push_back(r);
     s.obs_total += static_cast<int>(tr.obs.size());
