@@ -88,6 +88,7 @@ bool ApplyOverride(const std::string& kv, vio::VioOptions* o, std::string* error
   const std::map<std::string, double*> dbl = {
       {"keyframe_parallax_px", &o->keyframe_parallax_px}, {"focal_for_info", &o->focal_for_info},
       {"reprojection_sigma_px", &o->reprojection_sigma_px}, {"cauchy_scale", &o->cauchy_scale},
+      {"outlier_reprojection_px", &o->outlier_reprojection_px},
       {"max_solver_time_s", &o->max_solver_time_s}, {"acc_n", &o->imu.acc_n}, {"gyr_n", &o->imu.gyr_n},
       {"acc_w", &o->imu.acc_w}, {"gyr_w", &o->imu.gyr_w}, {"init_acc_bias_sigma", &o->init_acc_bias_sigma},
       {"init_max_scale_rel_sigma", &o->init_max_scale_rel_sigma}, {"init_max_speed", &o->init_max_speed},

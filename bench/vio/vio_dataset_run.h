@@ -36,7 +36,7 @@ struct RunReport {
 // Options from dataset.yaml (extrinsics, IMU noise, gravity) on top of the defaults.
 bool OptionsFromDataset(const dataset::DatasetInfo& info, vio::VioOptions* options, std::string* error);
 // Applies one "key=value" override (keys: window_size, keyframe_parallax_px, keyframe_min_tracks,
-// focal_for_info, reprojection_sigma_px, cauchy_scale, max_iterations, max_solver_time_s,
+// focal_for_info, reprojection_sigma_px, cauchy_scale, outlier_reprojection_px, max_iterations, max_solver_time_s,
 // acc_n, gyr_n, acc_w, gyr_w). False with *error naming the key or value otherwise.
 bool ApplyOverride(const std::string& kv, vio::VioOptions* options, std::string* error);
 RunReport RunVio(const dataset::Dataset& data, const RunConfig& config);

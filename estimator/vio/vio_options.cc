@@ -49,6 +49,8 @@ bool VioOptions::IsValid(std::string* why) const {
     return fail("focal_for_info", focal_for_info, "needs >= 0 (0 = from the camera model)");
   if (!Positive(reprojection_sigma_px)) return fail("reprojection_sigma_px", reprojection_sigma_px, "needs > 0");
   if (!Positive(cauchy_scale)) return fail("cauchy_scale", cauchy_scale, "needs > 0");
+  if (!NonNegativeFinite(outlier_reprojection_px))
+    return fail("outlier_reprojection_px", outlier_reprojection_px, "needs >= 0 (0 = off)");
   if (max_iterations < 1) return fail("max_iterations", max_iterations, "needs >= 1");
   if (!(function_tolerance > 0.0 && function_tolerance < 1.0))
     return fail("function_tolerance", function_tolerance, "needs to be in (0, 1)");

@@ -86,6 +86,10 @@ struct VioOptions {
   double focal_for_info = 460.0;
   double reprojection_sigma_px = 1.5;  // VINS-Mono sqrt_info = FOCAL_LENGTH / 1.5
   double cauchy_scale = 1.0;        // robust loss on vision (GVINS)
+  // After each usable solve, drop the features whose mean reprojection error (pixels at
+  // focal_for_info) exceeds this, as VINS-Mono's outliersRejection (3 px); the front end keeps
+  // tracking them and they come back as new features. 0 = off (default).
+  double outlier_reprojection_px = 0.0;
   int max_iterations = 8;           // GVINS
   // Stop a window solve once an iteration lowers the cost by less than this fraction (Ceres
   // function_tolerance; its default 1e-6 kept every solve at max_iterations). 1e-4 halves the

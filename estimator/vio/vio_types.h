@@ -104,6 +104,7 @@ struct SolveTiming {
   // Fraction of reprojection residuals within 3 sigma after the solve (the rest is mostly
   // switched off by the robust loss); 1 when the window had none.
   double visual_inlier_ratio = 1.0;
+  int outliers_removed = 0;  // features dropped after the solve (VioOptions::outlier_reprojection_px)
   double prior_gauge_leak = 0.0;  // after this frame's marginalization (see VioHealth)
 };
 
@@ -118,7 +119,8 @@ struct VioHealth {
   std::string last_rejection;        // message of the last rejected input
   int tracked_features = 0;          // in the newest frame
   int unusable_solves = 0;
-  double visual_inlier_ratio = 1.0;  // of the last solve (see SolveTiming)
+  double visual_inlier_ratio = 1.0;
+  int outliers_removed = 0;  // features dropped after the solve (VioOptions::outlier_reprojection_px)  // of the last solve (see SolveTiming)
   // Information of the marginalization prior along the 4 VIO gauge directions (position, yaw)
   // relative to its total, |H U| / |H| (0 for a consistent prior; grows when re-linearized
   // states give it spurious yaw information). -1: prior holds blocks of a factor provider.

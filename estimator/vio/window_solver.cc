@@ -189,10 +189,13 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
     // Inlier ratio of the vision terms at the solution (whitened residual < 3: 3 sigma).
     int n_in = 0, n_all = 0;
     int fj = 0;
+    std::vector<uint64_t> outliers;
     for (const auto& [id, f] : fm_.features()) {
       if (!fm_.Usable(f)) continue;
       const double* d = &inv_depth_[fj++];
       const int i = f.start_frame;
+      double sum_px = 0.0;
+      int n_f = 0;
       for (size_t o = 1; o < f.obs.size(); ++o) {
         const int j = i + static_cast<int>(o);
         const ProjectionFactor pf(f.obs[0], f.obs[o], opt_.q_b_c, p_b_c_, sqrt_info);
@@ -201,10 +204,16 @@ bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
         if (!pf.Evaluate(params, r, nullptr)) continue;
         ++n_all;
         n_in += r[0] * r[0] + r[1] * r[1] < 9.0;
+        sum_px += std::hypot(r[0], r[1]) * opt_.reprojection_sigma_px;
+        ++n_f;
       }
+      if (opt_.outlier_reprojection_px > 0.0 && n_f > 0 && sum_px / n_f > opt_.outlier_reprojection_px)
+        outliers.push_back(id);
     }
     timing->visual_inlier_ratio = n_all > 0 ? static_cast<double>(n_in) / n_all : 1.0;
     ParametersToStates();
+    for (const uint64_t id : outliers) fm_.mutable_features().erase(id);
+    timing->outliers_removed = static_cast<int>(outliers.size());
   }
   if (usable) ProviderCovariance(&problem, blocks, wp);
   for (WindowFactorProvider* p : providers_) p->OnSolved(wp, usable);

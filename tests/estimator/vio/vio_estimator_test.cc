@@ -32,13 +32,18 @@ struct RunResult {
   double init_time = -1;
   Eigen::Vector3d bg_at_init = Eigen::Vector3d::Zero();
   double roll_pitch_err_deg = 0;
+  int drift_frames = 0;
+  int outliers_removed = 0;
 };
 
 // Feeds `seconds` of the synthetic scene (200 Hz IMU, 10 Hz tracks) into a fresh estimator.
 // `corrupt_after` > 0: from that time on every feature gets a random pixel position (tracks that
 // no longer fit any motion), as a front end that has lost its tracking would produce.
+// `drifting_every` > 0: every such feature id drifts by 0.5 px per frame along u once the
+// estimator tracks (a corner on a depth edge: not a fixed 3D point).
 RunResult RunScene(double seconds, const Eigen::Vector3d& bg, double pixel_sigma, unsigned seed,
-                   const VioOptions& options = SceneOptions(), double corrupt_after = -1.0) {
+                   const VioOptions& options = SceneOptions(), double corrupt_after = -1.0,
+                   int drifting_every = 0) {
   const SyntheticScene scene(seed);
   VioEstimator vio(options, SceneCamera());
   std::mt19937 rng(seed);
@@ -58,6 +63,11 @@ RunResult RunScene(double seconds, const Eigen::Vector3d& bg, double pixel_sigma
           o.v = uv(rng);
         }
       }
+      if (drifting_every > 0 && out.initialized) {
+        ++out.drift_frames;
+        for (auto& o : frame.features)
+          if (o.id % drifting_every == 0) o.u += 0.5 * out.drift_frames;
+      }
       EXPECT_TRUE(vio.AddFeatureFrame(frame).ok());
       if (vio.State() == VioState::kTracking) {
         const auto s = vio.NewestState();
@@ -76,6 +86,7 @@ RunResult RunScene(double seconds, const Eigen::Vector3d& bg, double pixel_sigma
     }
   }
   out.health = vio.Health();
+  for (const SolveTiming& st : vio.SolveTimings()) out.outliers_removed += st.outliers_removed;
   return out;
 }
 
@@ -188,6 +199,24 @@ TEST(VioEstimator, TracksSyntheticSceneWithinHalfPercentOfDistance) {
   const AteResult se3 = AlignedAte(r.est, r.ref, false);
   EXPECT_GT(se3.path_length, 150.0);
   EXPECT_LT(se3.rmse, 0.005 * se3.path_length) << "ATE " << se3.rmse << " m over " << se3.path_length << " m";
+}
+
+TEST(VioEstimator, OutlierRejectionDropsDriftingTracksOnlyWhenEnabled) {
+  // Off (default): nothing is ever dropped. On (3 px, VINS-Mono): the drifting tracks are, and the run
+  // stays within the half-percent bound.
+  const Eigen::Vector3d bg(0.005, -0.003, 0.004);
+  const RunResult off = RunScene(30.0, bg, 0.5, 5, SceneOptions(), -1.0, 10);
+  EXPECT_EQ(off.outliers_removed, 0);
+  VioOptions on = SceneOptions();
+  on.outlier_reprojection_px = 3.0;
+  const RunResult r = RunScene(30.0, bg, 0.5, 5, on, -1.0, 10);
+  ASSERT_TRUE(r.initialized);
+  EXPECT_EQ(r.health.num_resets, 0) << r.health.last_reset_reason;
+  EXPECT_GT(r.outliers_removed, 20);
+  const AteResult se3 = AlignedAte(r.est, r.ref, false);
+  EXPECT_LT(se3.rmse, 0.005 * se3.path_length) << "ATE " << se3.rmse << " m over " << se3.path_length << " m";
+  const RunResult clean = RunScene(30.0, bg, 0.5, 5, on);
+  EXPECT_LT(clean.outliers_removed, r.outliers_removed / 4) << "clean tracks dropped";
 }
 
 TEST(VioEstimator, InitializationRejectsImplausibleAlignmentWithReason) {
