@@ -428,7 +428,8 @@ void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
                                        ? std::vector<const double*>{pose_par_[0].data(), sb_par_[0].data()}
                                        : std::vector<const double*>{pose_par_[N_ - 1].data(), sb_par_[N_ - 1].data()};
   // Provider blocks eliminated now (their memory may be reused by new blocks): forget them too.
-  for (WindowFactorProvider* p : providers_) p->AppendMarginalizedBlocks(kind, kind == MarginalizationKind::kOldest ? 0 : N_ - 1, &gone);
+  const int leave = kind == MarginalizationKind::kOldest ? 0 : N_ - 1;
+  for (WindowFactorProvider* p : providers_) p->AppendMarginalizedBlocks(kind, leave, &gone);
   RecordFirstEstimates(gone, shift);
   if (!GaugeObserved()) health_.prior_gauge_leak = PriorGaugeLeak(*prior_);
 }

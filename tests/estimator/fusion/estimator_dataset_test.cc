@@ -3,6 +3,7 @@
 // mask's NLOS verdicts never reaching a residual, and a GNSS outage with re-anchoring.
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -109,8 +110,8 @@ TEST(EstimatorDataset, GvinsRecoversYawOffsetAndAnchor) {
   // marginal (about 2-4x optimistic in sigma on 360 s runs, bench/table3/README.md), not the
   // single-epoch fix's metres (which was 10-100x pessimistic).
   const double ratio = std::sqrt(sum_pos2 / sum_var);
-  std::printf("bridge01 gvins, 20-60 s: position error RMS %.3f m, reported sigma RMS %.3f m\n", std::sqrt(sum_pos2 / n),
-              std::sqrt(sum_var / n));
+  std::printf("bridge01 gvins, 20-60 s: position error RMS %.3f m, reported sigma RMS %.3f m\n",
+              std::sqrt(sum_pos2 / n), std::sqrt(sum_var / n));
   EXPECT_GT(ratio, 0.3) << "reported sigma far larger than the error";
   EXPECT_LT(ratio, 8.0) << "reported sigma far smaller than the error";
 }
@@ -138,8 +139,10 @@ TEST(EstimatorDataset, ResultDoesNotDependOnHeapLayout) {
     ASSERT_EQ(a.poses[i].global_valid, b.poses[i].global_valid) << "pose " << i;
     global += a.poses[i].global_valid;
     // Bitwise: any difference here grows into metres over a long run.
-    ASSERT_EQ(a.poses[i].p_w, b.poses[i].p_w) << "pose " << i << " at " << NsToSec(a.poses[i].t_ns - a.t0) << " s";
-    ASSERT_EQ(a.poses[i].p_ecef, b.poses[i].p_ecef) << "pose " << i << " at " << NsToSec(a.poses[i].t_ns - a.t0) << " s";
+    const std::string where =
+        "pose " + std::to_string(i) + " at " + std::to_string(NsToSec(a.poses[i].t_ns - a.t0)) + " s";
+    ASSERT_EQ(a.poses[i].p_w, b.poses[i].p_w) << where;
+    ASSERT_EQ(a.poses[i].p_ecef, b.poses[i].p_ecef) << where;
   }
   EXPECT_GT(global, 50);  // the GNSS window (anchor, clocks) was part of the solves
 }
