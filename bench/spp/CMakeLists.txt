@@ -6,7 +6,10 @@ if(TARGET skygvins AND SKYGVINS_BUILD_TESTS)
     add_test(NAME bench_spp.smoke
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_bench.sh --skygvins $<TARGET_FILE:skygvins> --short
                      --data ${SKYGVINS_SHARED_DATA_DIR}/gnss_rinex)
+    # Skipped, not failed, on a checkout without ../shared/data (as a user's): the RINEX cases are
+    # real station files that only the workspace holds.
     set_tests_properties(bench_spp.smoke PROPERTIES LABELS "bench;gnss" TIMEOUT 120
-                         PASS_REGULAR_EXPRESSION "median whole-process time ratio")
+                         PASS_REGULAR_EXPRESSION "median whole-process time ratio"
+                         SKIP_REGULAR_EXPRESSION "run_bench.sh: data folder .* missing")
   endif()
 endif()
