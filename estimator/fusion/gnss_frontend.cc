@@ -136,7 +136,8 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
   struct Cand {
     size_t rec;
     const gnss::SignalObs* sig;
-    gnss::SatState st;
+    gnss::SatState st;     // Sagnac-rotated (see below)
+    Eigen::Vector3d p_tx, v_tx;  // ECEF at transmission, not rotated
     double freq_hz;
     double pr_corr;  // pseudorange + c*(dt_sat - tgd): still contains iono/tropo
     ReceiverStd std;
@@ -217,11 +218,15 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
       r.verdict_reason = "unknown carrier frequency";
       continue;
     }
-    // Sagnac: rotate the satellite position by the Earth rotation during the travel time.
+    // Sagnac: rotate the satellite position by the Earth rotation during the travel time. P/c is
+    // only a first guess (it holds the receiver clock bias, up to 1 ms: a rotation error of
+    // omega * dt_r, which shifts the solution ~0.15 m east per 0.37 ms at 31 deg latitude); the
+    // geometric travel time replaces it once the receiver position is known (step 2).
+    const Eigen::Vector3d p_tx = st.p_ecef, v_tx = st.v_ecef;
     const double tau = sig->pseudorange_m / kSpeedOfLight;
-    st.p_ecef = gnss::SagnacRotate(st.p_ecef, tau);
-    st.v_ecef = gnss::SagnacRotate(st.v_ecef, tau);
-    cands.push_back(Cand{ri, sig, st, f, sig->pseudorange_m + kSpeedOfLight * (st.clock_bias_s - tgd), rs});
+    st.p_ecef = gnss::SagnacRotate(p_tx, tau);
+    st.v_ecef = gnss::SagnacRotate(v_tx, tau);
+    cands.push_back(Cand{ri, sig, st, p_tx, v_tx, f, sig->pseudorange_m + kSpeedOfLight * (st.clock_bias_s - tgd), rs});
   }
   lock_count_ = std::move(new_lock);
 
@@ -238,6 +243,13 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
     out.why_no_fix = cands.size() < 4 ? "fewer than 4 satellites passed preselection"
                                       : "no receiver position yet (rough fix failed)";
     return out;
+  }
+  // Geometric travel time |p_s(t_tx) - p_r| / c for the Earth rotation (as the simulator and
+  // RTKLIB's geodist; a metre of receiver error changes it by 3 ns, a negligible rotation).
+  for (Cand& c : cands) {
+    const double tau = (c.p_tx - *rcv).norm() / kSpeedOfLight;
+    c.st.p_ecef = gnss::SagnacRotate(c.p_tx, tau);
+    c.st.v_ecef = gnss::SagnacRotate(c.v_tx, tau);
   }
   const Lla lla = EcefToLla(*rcv);
   const Eigen::Matrix3d R_enu_ecef = RotEnuFromEcef(lla.lat_rad, lla.lon_rad);

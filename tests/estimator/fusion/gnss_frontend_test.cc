@@ -55,6 +55,27 @@ TEST(GnssFrontEnd, RecoversPositionVelocityAndClocksFromExactMeasurements) {
   }
 }
 
+// A receiver clock of 0.5 ms (a TCXO's range, as the simulator's): the epoch is tagged in
+// receiver time, so P/c holds 150 km of clock. The Earth rotation must use the geometric travel
+// time; rotating by P/c instead moved the fix ~0.2 m east (omega * dt_r * |r_xy|), the floor of
+// every GNSS mode on the simulated scenarios.
+TEST(GnssFrontEnd, EarthRotationUsesTheGeometricTravelTime) {
+  Fixture f;
+  f.rx.clock_m[0] = 1.5e5;
+  f.rx.clock_m[2] = 1.5e5 + 10.0;
+  const gnss::GnssTime t_true = TestEpoch() + 60.0;
+  gnss::ObsEpoch ep = MakeEpoch(f.store, t_true, f.rx, 5.0);
+  ASSERT_GE(ep.sats.size(), 8u);
+  ep.time = t_true + f.rx.clock_m[0] / kSpeedOfLight;  // receiver time tag
+  const GnssEpochResult r = f.fe->Process(ep, ep.time.ToTimeNs(), std::nullopt, SkyQuery{});
+  ASSERT_TRUE(r.has_fix) << r.why_no_fix;
+  const Lla lla = EcefToLla(f.rx.p_ecef);
+  const Eigen::Vector3d err_enu = RotEnuFromEcef(lla.lat_rad, lla.lon_rad) * (r.p_ecef - f.rx.p_ecef);
+  EXPECT_LT(err_enu.head<2>().norm(), 0.02) << "ENU error " << err_enu.transpose();
+  EXPECT_LT(std::abs(err_enu.z()), 0.05) << "ENU error " << err_enu.transpose();
+  EXPECT_NEAR(r.clock_bias_m[0], f.rx.clock_m[0], 0.05);
+}
+
 TEST(GnssFrontEnd, ElevationMaskKeepsReason) {
   Fixture f;
   f.opt.gnss.elevation_mask_deg = 30.0;
