@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "estimator/vio/factors.h"
@@ -242,21 +243,7 @@ bool MarginalizationInfo::Marginalize(std::string* why) {
     gr -= Arm * Amm_inv * gr2.head(mo);
   }
   A = 0.5 * (A + A.transpose());
-  // Factor A = P^T L D L^T P (pivoted LDLT, O(n^3/3), ~30x cheaper than an eigen-
-  // decomposition at n = 150). J = sqrt(D) L^T P and r0 = sqrt(D)^-1 L^-1 P g give
-  // J^T J = A and J^T r0 = g; pivots below kEigenEps (the gauge directions) are zeroed.
-  Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
-  Eigen::VectorXd D = ldlt.vectorD();
-  for (int i = 0; i < n; ++i) D(i) = D(i) > kEigenEps ? D(i) : 0.0;
-  const Eigen::MatrixXd L = ldlt.matrixL();
-  // (Eigen: Transpositions act on rows from the left; M * Transpositions is not M * P.)
-  const Eigen::MatrixXd P = ldlt.transpositionsP() * Eigen::MatrixXd::Identity(n, n);
-  const Eigen::MatrixXd LtP = L.transpose() * P;
-  jacobian_ = D.cwiseSqrt().asDiagonal() * LtP;
-  Eigen::VectorXd Pg = ldlt.transpositionsP() * gr;
-  const Eigen::VectorXd y = L.triangularView<Eigen::UnitLower>().solve(Pg);
-  residual_.resize(n);
-  for (int i = 0; i < n; ++i) residual_(i) = D(i) > 0 ? y(i) / std::sqrt(D(i)) : 0.0;
+  FactorPrior(A, gr, &jacobian_, &residual_);
   if (!jacobian_.allFinite() || !residual_.allFinite()) {
     if (why) *why = "marginalization: prior is non-finite";
     return false;
@@ -265,6 +252,49 @@ bool MarginalizationInfo::Marginalize(std::string* why) {
   hessian_.selfadjointView<Eigen::Lower>().rankUpdate(jacobian_.transpose());
   hessian_ = hessian_.selfadjointView<Eigen::Lower>();
   return true;
+}
+
+int FactorPrior(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, Eigen::MatrixXd* J, Eigen::VectorXd* r0) {
+  // A = P^T L L^T P by a rank-revealing pivoted Cholesky (LAPACK dpstrf's scheme, O(n^3/3), ~30x
+  // cheaper than an eigen-decomposition at n = 150): J = L^T P and r0 = L11^-1 (P g)_1..k. It stops
+  // once the largest remaining pivot is at the rounding level of A (n eps max diag, or kEigenEps):
+  // the rest is A's nullspace (the gauge) and stays free. Eigen's LDLT, used before, went on past
+  // such a pivot and divided the rounding noise by it, so the rows after it were garbage
+  // (street01 seed 1, gvins, 64.9 s: a new prior of cost 4700 where g^T A^+ g / 2 = 31, which
+  // lifted the anchor 4.3 m in one solve; tests/estimator/vio/data/prior_street01_s1_gvins.txt).
+  const int n = static_cast<int>(A.rows());
+  std::vector<int> perm(n);
+  for (int i = 0; i < n; ++i) perm[i] = i;
+  Eigen::MatrixXd W = A;  // its lower triangle becomes L, in pivoted order
+  const double max_diag = n > 0 ? A.diagonal().maxCoeff() : 0.0;
+  const double tol = std::max(kEigenEps, n * std::numeric_limits<double>::epsilon() * max_diag);
+  int rank = 0;
+  for (int k = 0; k < n; ++k) {
+    int p = k;
+    for (int i = k + 1; i < n; ++i)
+      if (W(i, i) > W(p, p)) p = i;
+    if (!(W(p, p) > tol)) break;
+    if (p != k) {  // symmetric swap: the L rows so far and the trailing block
+      std::swap(perm[k], perm[p]);
+      W.row(k).swap(W.row(p));
+      W.col(k).swap(W.col(p));
+    }
+    const double d = std::sqrt(W(k, k));
+    const int rest = n - k - 1;
+    W(k, k) = d;
+    W.col(k).tail(rest) /= d;
+    // The whole trailing block (both triangles), so that later symmetric swaps stay exact.
+    W.bottomRightCorner(rest, rest).noalias() -= W.col(k).tail(rest) * W.col(k).tail(rest).transpose();
+    rank = k + 1;
+  }
+  const Eigen::MatrixXd L = W.leftCols(rank).triangularView<Eigen::Lower>();  // n x rank, pivoted rows
+  J->setZero(n, n);
+  for (int i = 0; i < n; ++i) J->block(0, perm[i], rank, 1) = L.row(i).transpose();
+  Eigen::VectorXd Pg(n);
+  for (int i = 0; i < n; ++i) Pg(i) = g(perm[i]);
+  r0->setZero(n);
+  r0->head(rank) = L.topRows(rank).triangularView<Eigen::Lower>().solve(Pg.head(rank));
+  return rank;
 }
 
 std::vector<double*> MarginalizationInfo::KeptBlocks(

@@ -68,4 +68,9 @@ class MarginalizationInfo {
 // The prior as a Ceres cost function over info->KeptBlocks(shift) (same order).
 ceres::CostFunction* CreateMarginalizationFactor(std::shared_ptr<const MarginalizationInfo> info);
 
+// The prior's factorization of the Schur complement A (symmetric positive semi-definite) and its
+// gradient g: J (n x n; the rows past the rank are zero) and r0 with J^T J = A and J^T r0 = g on
+// the range of A. Returns the rank. Used by Marginalize; exposed for tests.
+int FactorPrior(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, Eigen::MatrixXd* J, Eigen::VectorXd* r0);
+
 }  // namespace skygvins::vio

@@ -9,6 +9,8 @@
 #include <Eigen/Dense>
 #include <array>
 #include <cstdio>
+#include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
@@ -319,6 +321,138 @@ TEST(MarginalizationGauge, FirstEstimateJacobiansKeepYawFreeAfterTheStatesMove) 
   }
   EXPECT_GT(fourth[0], kZero) << "without FEJ the moved states observe yaw (negative control)";
   EXPECT_LT(fourth[1], kZero) << "with FEJ yaw stays free";
+}
+
+}  // namespace
+}  // namespace skygvins::vio
+
+namespace skygvins::vio {
+namespace {
+
+// r = M x - c over blocks of 3 doubles (all Euclidean): a linear system of any rank.
+class LinearCost : public ceres::CostFunction {
+ public:
+  LinearCost(Eigen::MatrixXd M, Eigen::VectorXd c, int blocks) : M_(std::move(M)), c_(std::move(c)) {
+    set_num_residuals(static_cast<int>(M_.rows()));
+    for (int b = 0; b < blocks; ++b) mutable_parameter_block_sizes()->push_back(3);
+  }
+  bool Evaluate(double const* const* x, double* r, double** jac) const override {
+    const int nb = static_cast<int>(parameter_block_sizes().size());
+    Eigen::VectorXd xa(3 * nb);
+    for (int b = 0; b < nb; ++b) xa.segment<3>(3 * b) = Eigen::Map<const Eigen::Vector3d>(x[b]);
+    Eigen::Map<Eigen::VectorXd>(r, M_.rows()) = M_ * xa - c_;
+    if (jac)
+      for (int b = 0; b < nb; ++b)
+        if (jac[b])
+          Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(jac[b], M_.rows(), 3) =
+              M_.middleCols<3>(3 * b);
+    return true;
+  }
+
+ private:
+  Eigen::MatrixXd M_;
+  Eigen::VectorXd c_;
+};
+
+// A rank-deficient window (the fused GNSS-VIO window keeps a 4-dimensional gauge, as VIO) with
+// badly scaled columns (metres of anchor next to radians of yaw): whatever the pivoted LDLT does
+// with its tiny pivots, the prior must reproduce the Schur complement A (J^T J = A), its gradient
+// on the range of A (J^T r0 = g there) and its cost (|r0|^2 = g^T A^+ g). Zeroing a tiny pivot in
+// the middle of the LDLT broke all three (street01 gvins: a prior cost of 4700 instead of < 2).
+TEST(MarginalizationPrior, RankDeficientWindowKeepsSchurComplementGradientAndCost) {
+  constexpr int kDrop = 5, kKept = 26, kBlocks = kKept + kDrop, kDim = 3 * kBlocks, kRows = kDim;
+  int bad = 0;
+  for (int seed = 0; seed < 40; ++seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> n01(0.0, 1.0);
+    // Information spread over 10^1..10^8.5 (a window's: metres of anchor and clock next to
+    // radians and pixels), one exact null direction (a gauge) and weak ones at 4e-4 and 7e-4 (the
+    // height-clock and yaw directions of a canyon window), along random directions.
+    Eigen::MatrixXd R(kDim, kDim);
+    for (int i = 0; i < R.size(); ++i) R.data()[i] = n01(rng);
+    const Eigen::MatrixXd Q = R.householderQr().householderQ();
+    Eigen::VectorXd lam(kDim);
+    for (int i = 0; i < kDim; ++i) lam(i) = std::pow(10.0, 1.0 + 7.5 * (i + 0.5) / kDim);
+    lam(0) = 0.0;
+    lam(1) = 4e-4;
+    lam(2) = 7e-4;
+    const Eigen::MatrixXd M = lam.cwiseSqrt().asDiagonal() * Q.transpose();
+    Eigen::VectorXd c(kRows);
+    for (int i = 0; i < kRows; ++i) c(i) = n01(rng);
+    std::vector<std::array<double, 3>> x(kBlocks);
+    for (auto& b : x)
+      for (double& v : b) v = n01(rng);
+    std::vector<double*> blocks;
+    for (auto& b : x) blocks.push_back(b.data());
+    MarginalizationInfo info;
+    info.AddResidualBlock(new LinearCost(M, c, kBlocks), nullptr, blocks, {0, 1, 2, 3, 4});
+    std::string why;
+    ASSERT_TRUE(info.Marginalize(&why)) << why;
+
+    // Expected: Schur complement of block 0 in H = M^T M, g = M^T r at x.
+    Eigen::VectorXd xa(kDim);
+    for (int b = 0; b < kBlocks; ++b) xa.segment<3>(3 * b) = Eigen::Map<const Eigen::Vector3d>(x[b].data());
+    const Eigen::VectorXd r = M * xa - c;
+    const Eigen::MatrixXd H = M.transpose() * M;
+    const Eigen::VectorXd g = M.transpose() * r;
+    constexpr int m = 3 * kDrop;
+    const Eigen::MatrixXd Hdd_inv = H.topLeftCorner(m, m).inverse();
+    const int n = 3 * kKept;
+    const Eigen::MatrixXd A = H.bottomRightCorner(n, n) - H.bottomLeftCorner(n, m) * Hdd_inv * H.topRightCorner(m, n);
+    const Eigen::VectorXd gk = g.tail(n) - H.bottomLeftCorner(n, m) * Hdd_inv * g.head(m);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
+    Eigen::VectorXd inv = es.eigenvalues();
+    // Eigenvalues at the rounding level of A are its nullspace.
+    const double floor = n * std::numeric_limits<double>::epsilon() * A.diagonal().maxCoeff();
+    for (int i = 0; i < n; ++i) inv(i) = inv(i) > floor ? 1.0 / inv(i) : 0.0;
+    const Eigen::MatrixXd Vr = es.eigenvectors();
+    const Eigen::VectorXd g_range = Vr * (inv.array() > 0).cast<double>().matrix().asDiagonal() * Vr.transpose() * gk;
+    const double cost = gk.dot(Vr * inv.asDiagonal() * Vr.transpose() * gk);
+
+    ASSERT_EQ(info.tangent_dim(), n);
+    const double h_err = (info.Hessian() - A).norm() / A.norm();
+    const double g_err = (info.jacobian().transpose() * info.residual() - g_range).norm() / gk.norm();
+    const double c_err = std::abs(info.residual().squaredNorm() - cost) / std::max(cost, 1.0);
+    const bool ok = h_err < 1e-6 && g_err < 1e-5 && c_err < 1e-2;
+    bad += !ok;
+    EXPECT_TRUE(ok) << "seed " << seed << ": |J^T J - A| / |A| = " << h_err << ", |J^T r0 - g| / |g| = " << g_err
+                    << ", |r0|^2 = " << info.residual().squaredNorm() << " vs g^T A^+ g = " << cost;
+  }
+  EXPECT_EQ(bad, 0);
+}
+
+// The Schur complement and gradient of a real window (street01 seed 1, gvins, the oldest keyframe
+// leaving at 64.9 s; dumped as n, the n x n matrix A and g): rank 77 of 78, weak directions at 4e-4
+// and 7e-4 beside 3e8. Eigen's LDLT made a prior of cost 4700 from it (|J^T J - A| / |A| = 2e-6);
+// the expected 0.5 g^T A^+ g is 31.2 (eigen-decomposition).
+TEST(MarginalizationPrior, RealCanyonWindowGivesTheEigenDecompositionCost) {
+  std::ifstream f(std::string(SKYGVINS_SOURCE_DIR) + "/tests/estimator/vio/data/prior_street01_s1_gvins.txt");
+  ASSERT_TRUE(f.good());
+  int n = 0;
+  f >> n;
+  ASSERT_EQ(n, 78);
+  Eigen::MatrixXd A(n, n);
+  Eigen::VectorXd g(n);
+  for (int i = 0; i < n * n; ++i) f >> A(i / n, i % n);
+  for (int i = 0; i < n; ++i) f >> g(i);
+  ASSERT_TRUE(f.good());
+  Eigen::MatrixXd J;
+  Eigen::VectorXd r0;
+  EXPECT_EQ(FactorPrior(A, g, &J, &r0), 77);
+  EXPECT_LT((J.transpose() * J - A).norm() / A.norm(), 1e-12);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
+  const double floor = n * std::numeric_limits<double>::epsilon() * A.diagonal().maxCoeff();
+  const Eigen::VectorXd p = es.eigenvectors().transpose() * g;
+  double cost = 0.0;
+  Eigen::VectorXd g_range = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i) {
+    if (es.eigenvalues()(i) <= floor) continue;
+    cost += 0.5 * p(i) * p(i) / es.eigenvalues()(i);
+    g_range += p(i) * es.eigenvectors().col(i);
+  }
+  EXPECT_NEAR(cost, 31.2, 0.1);
+  EXPECT_NEAR(0.5 * r0.squaredNorm(), cost, 1e-3 * cost);
+  EXPECT_LT((J.transpose() * r0 - g_range).norm(), 1e-6 * g.norm());
 }
 
 }  // namespace
