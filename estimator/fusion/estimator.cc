@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <deque>
 #include <sstream>
 #include <variant>
 
@@ -159,6 +160,9 @@ struct Estimator::Impl {
   Eigen::Vector3d last_fix_ecef = Eigen::Vector3d::Zero();
   TimeNs last_epoch_t = 0;
   std::string gnss_wait_reason = "no GNSS epoch received yet";
+  // The last second of gyro samples: the body rate at a GNSS epoch, for the antenna's lever-arm
+  // velocity in the Doppler factors (GnssMeasurement::omega_b).
+  std::deque<std::pair<TimeNs, Eigen::Vector3d>> recent_gyro;
   GnssEpochResult last_epoch;
   bool fault_unresolved = false;
   // Without VIO: yaw of the IMU attitude frame in ENU from the Doppler velocity heading, assuming a
@@ -221,6 +225,7 @@ struct Estimator::Impl {
   void ResetAll(const std::string& why) {
     buffer.Reset();
     attitude.Reset();
+    recent_gyro.clear();
     gnss_fe.ResetTracking();
     sky.Reset();
     aligner.Reset(why);
@@ -249,6 +254,9 @@ struct Estimator::Impl {
         case 0: {
           const ImuSample& m = std::get<0>(it.payload);
           attitude.Add(m);
+          recent_gyro.emplace_back(m.t_ns, m.gyro_rad_s);
+          while (recent_gyro.size() > 1 && recent_gyro.back().first - recent_gyro.front().first > kNsPerSec)
+            recent_gyro.pop_front();
           if (vio_) {
             vio_->AddImu(vio::ImuSample{m.t_ns, m.gyro_rad_s, m.accel_m_s2});
             EmitVioPose(m.t_ns, false);  // IMU-rate pose in the snapshot between solves
@@ -361,6 +369,20 @@ struct Estimator::Impl {
     }
   }
 
+  // The gyro sample nearest to t within 50 ms (10 samples at 200 Hz), or null.
+  const Eigen::Vector3d* GyroNear(TimeNs t) const {
+    const Eigen::Vector3d* best = nullptr;
+    TimeNs best_dt = 50'000'000;
+    for (const auto& [ts, w] : recent_gyro) {
+      const TimeNs dt = ts > t ? ts - t : t - ts;
+      if (dt <= best_dt) {
+        best_dt = dt;
+        best = &w;
+      }
+    }
+    return best;
+  }
+
   void OnGnss(const gnss::ObsEpoch& epoch, TimeNs t) {
     if (opt.mode == EstimatorMode::kVio) return;
     CheckVioResets();
@@ -387,6 +409,9 @@ struct Estimator::Impl {
     }
     GnssEpochResult r = gnss_fe.Process(epoch, t, prior, q);
     last_epoch_t = t;
+    // Raw gyro: its bias (mrad/s) moves the antenna by under 1 mm/s at a 0.7 m lever arm.
+    if (const Eigen::Vector3d* w = GyroNear(t))
+      for (GnssMeasurement& m : r.meas) m.omega_b = *w;
     if (Tight()) {
       gnss_win->AddEpoch(r);  // factors enter the window at the next solve
       if (!r.has_fix && r.meas_without_fix)

@@ -104,6 +104,7 @@ DopplerFactor::DopplerFactor(const GnssMeasurement& m, double tau, const Eigen::
       inv_sigma_(1.0 / m.rr_sigma_mps),
       tau_(tau),
       lever_(lever_arm_b),
+      omega_(m.omega_b),
       R_ecef_enu_(R_ecef_enu) {}
 
 bool DopplerFactor::Evaluate(double const* const* x, double* residuals, double** jacobians) const {
@@ -115,8 +116,11 @@ bool DopplerFactor::Evaluate(double const* const* x, double* residuals, double**
   const Eigen::Map<const Eigen::Vector3d> anchor(x[5]);
   const double ddt = x[6][0];
   const Interp a = Antenna(pose_i, pose_j, tau_, lever_);
-  const Eigen::Vector3d v_w = (1.0 - tau_) * Eigen::Map<const Eigen::Vector3d>(sb_i) +
-                              tau_ * Eigen::Map<const Eigen::Vector3d>(sb_j);
+  // Antenna velocity: body velocity plus the lever arm's rotation, R (omega x l), interpolated
+  // as the position is.
+  const Eigen::Vector3d wl = omega_.cross(lever_);
+  const Eigen::Vector3d v_w = (1.0 - tau_) * (Eigen::Map<const Eigen::Vector3d>(sb_i) + a.R_i * wl) +
+                              tau_ * (Eigen::Map<const Eigen::Vector3d>(sb_j) + a.R_j * wl);
   const Eigen::Matrix3d Rz = RotZ(psi);
   const Eigen::Matrix3d A = R_ecef_enu_ * Rz;
   const Eigen::Vector3d p_e = anchor + A * a.p_w;
@@ -134,7 +138,8 @@ bool DopplerFactor::Evaluate(double const* const* x, double* residuals, double**
   const Eigen::Matrix<double, 1, 3> dr_dve = -u.transpose() * inv_sigma_;
   if (jacobians[0]) {
     const Eigen::Matrix<double, 1, 3> jp = g * A * (1.0 - tau_);
-    const Eigen::Matrix<double, 1, 3> jth = -g * A * (1.0 - tau_) * a.R_i * Skew(lever_);
+    const Eigen::Matrix<double, 1, 3> jth =
+        -(g * A * a.R_i * Skew(lever_) + dr_dve * A * a.R_i * Skew(wl)) * (1.0 - tau_);
     PoseAmbient(jp, jth, pose_i + 3, jacobians[0]);
   }
   if (jacobians[1]) {
@@ -144,7 +149,7 @@ bool DopplerFactor::Evaluate(double const* const* x, double* residuals, double**
   }
   if (jacobians[2]) {
     const Eigen::Matrix<double, 1, 3> jp = g * A * tau_;
-    const Eigen::Matrix<double, 1, 3> jth = -g * A * tau_ * a.R_j * Skew(lever_);
+    const Eigen::Matrix<double, 1, 3> jth = -(g * A * a.R_j * Skew(lever_) + dr_dve * A * a.R_j * Skew(wl)) * tau_;
     PoseAmbient(jp, jth, pose_j + 3, jacobians[2]);
   }
   if (jacobians[3]) {

@@ -59,6 +59,7 @@ class DopplerFactor final : public ceres::SizedCostFunction<1, 7, 9, 7, 9, 1, 3,
   double inv_sigma_;
   double tau_;
   Eigen::Vector3d lever_;
+  Eigen::Vector3d omega_;  // body angular rate at the epoch (GnssMeasurement::omega_b)
   Eigen::Matrix3d R_ecef_enu_;
 };
 

@@ -41,6 +41,9 @@ struct GnssMeasurement {
   bool has_doppler = false;
   double range_rate_mps = 0.0;          // -lambda * doppler + c * sat clock drift
   double rr_sigma_mps = 1.0;
+  // Body angular rate at the epoch (gyro, rad/s; the estimator sets it, zero if unknown): the
+  // antenna moves at v + R (omega x lever), 0.2 m x 0.4 rad/s = 8 cm/s in a turn.
+  Eigen::Vector3d omega_b = Eigen::Vector3d::Zero();
   double el_rad = 0.0;
   size_t record_index = 0;              // into the epoch's SatelliteRecord list
 };

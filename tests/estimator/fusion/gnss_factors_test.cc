@@ -97,6 +97,32 @@ GnssMeasurement RandomMeasurement(std::mt19937& rng, const Eigen::Vector3d& rcv)
   return m;
 }
 
+// The antenna of a turning body moves at v + R (omega x lever): at rest, yawing at 1 rad/s with the
+// antenna 1 m ahead (body x), it moves 1 m/s along body y, and the Doppler factor must expect that
+// range rate (the simulator's, and a real receiver's).
+TEST(GnssFactors, DopplerSeesTheLeverArmVelocityOfATurn) {
+  const Eigen::Vector3d anchor = testing::TestReceiverEcef();
+  const Lla a = EcefToLla(anchor);
+  const Eigen::Matrix3d R_ecef_enu = RotEnuFromEcef(a.lat_rad, a.lon_rad).transpose();
+  std::mt19937 rng(7);
+  GnssMeasurement m = RandomMeasurement(rng, anchor);
+  m.omega_b = Eigen::Vector3d(0.0, 0.0, 1.0);
+  const Eigen::Vector3d lever(1.0, 0.0, 0.0);
+  const Eigen::Vector3d p_ant = anchor + R_ecef_enu * lever;  // psi = 0, pose at the origin
+  const Eigen::Vector3d u = (m.sat_p_ecef - p_ant).normalized();
+  const double ddt = 2.0;
+  m.range_rate_mps = u.dot(m.sat_v_ecef - R_ecef_enu * Eigen::Vector3d(0.0, 1.0, 0.0)) + ddt;
+  std::vector<double> pose = {0, 0, 0, 0, 0, 0, 1}, sb(9, 0.0), psi = {0.0}, drift = {ddt};
+  std::vector<double> anc = {anchor.x(), anchor.y(), anchor.z()};
+  const double* x[7] = {pose.data(), sb.data(), pose.data(), sb.data(), psi.data(), anc.data(), drift.data()};
+  double r = 0.0;
+  ASSERT_TRUE(DopplerFactor(m, 0.3, lever, R_ecef_enu).Evaluate(x, &r, nullptr));
+  EXPECT_NEAR(r * m.rr_sigma_mps, 0.0, 1e-6);
+  m.omega_b.setZero();  // without the turn the same range rate is 1 m/s x |u_y| off
+  ASSERT_TRUE(DopplerFactor(m, 0.3, lever, R_ecef_enu).Evaluate(x, &r, nullptr));
+  EXPECT_NEAR(std::abs(r * m.rr_sigma_mps), std::abs(u.dot(R_ecef_enu * Eigen::Vector3d::UnitY())), 1e-6);
+}
+
 class GnssFactorJacobian : public ::testing::TestWithParam<int> {};
 
 TEST_P(GnssFactorJacobian, PseudorangeMatchesNumeric) {
@@ -123,7 +149,8 @@ TEST_P(GnssFactorJacobian, DopplerMatchesNumeric) {
   const Eigen::Vector3d anchor = testing::TestReceiverEcef();
   const Lla a = EcefToLla(anchor);
   const Eigen::Matrix3d R_ecef_enu = RotEnuFromEcef(a.lat_rad, a.lon_rad).transpose();
-  const GnssMeasurement m = RandomMeasurement(rng, anchor);
+  GnssMeasurement m = RandomMeasurement(rng, anchor);
+  m.omega_b = Eigen::Vector3d(u(rng), u(rng), u(rng));  // a turn: the lever arm's velocity enters
   const double tau = 0.5 * (u(rng) + 1.0);
   const Eigen::Vector3d lever(1.5 * u(rng), 1.5 * u(rng), 1.0 + u(rng));
   DopplerFactor f(m, tau, lever, R_ecef_enu);
