@@ -75,6 +75,8 @@ struct Stats {
   std::vector<int> lifetime;
   std::vector<double> rms;  // per track of >= 5 frames: best 3D point's RMS reprojection error, px
   int obs_total = 0, obs_bad = 0;  // observations in those tracks, and in tracks with rms > 2 px
+  int obs_all = 0;                 // observations in all tracks
+  int epi_tested = 0, epi_rejected = 0;  // tracks that lived the epipolar test's span, and those it ended
 };
 
 double Median(std::vector<double> v) {
@@ -180,6 +182,8 @@ int main(int argc, char** argv) {
   auto finish = [&](uint64_t id, const Track& tr) {
     Stats& s = st[tr.kind];
     s.lifetime.push_back(tr.age);
+    s.obs_all += static_cast<int>(tr.obs.size());
+    if (fe.epipolar_span_frames > 0 && static_cast<int>(tr.obs.size()) >= fe.epipolar_span_frames) s.epi_tested++;
     const double r = tr.obs.size() >= 5 ? consistency(tr) : 0.0;
     if (!tracks_out.empty() && (oracle_max_rms <= 0 || r <= oracle_max_rms)) {
       for (const auto& [f, z] : tr.obs) {
@@ -222,6 +226,10 @@ int main(int argc, char** argv) {
     ++frames;
     features += static_cast<double>(obs.size());
     reanchored += tracker.last_reanchored();
+    for (uint64_t id : tracker.last_epipolar_rejected()) {
+      const auto it = tracks.find(id);
+      if (it != tracks.end()) st[it->second.kind].epi_rejected++;
+    }
     std::map<uint64_t, Track> alive;
     for (const auto& o : obs) {
       const Eigen::Vector2d z(o.u, o.v);
@@ -329,6 +337,20 @@ int main(int argc, char** argv) {
         std::printf(" %.1f/%.1f%%", 100 * Median(it->second), 100 * m / static_cast<double>(it->second.size()));
       }
     }
+    std::printf("\n");
+  }
+  std::printf("observations per kind (share):");
+  int obs_sum = 0;
+  for (const Stats& s : st) obs_sum += s.obs_all;
+  for (int k = 0; k < kKinds; ++k)
+    std::printf(" %s %d (%.1f%%)", kKindName[k], st[k].obs_all, obs_sum ? 100.0 * st[k].obs_all / obs_sum : 0.0);
+  std::printf("\n");
+  if (fe.epipolar_span_frames > 0) {
+    std::printf("epipolar test (span %d frames, %.2f px), tracks lived the span / ended by it:",
+                fe.epipolar_span_frames, fe.epipolar_threshold_px);
+    for (int k = 0; k < kKinds; ++k)
+      std::printf(" %s %d / %d (%.0f%%)", kKindName[k], st[k].epi_tested, st[k].epi_rejected,
+                  st[k].epi_tested ? 100.0 * st[k].epi_rejected / st[k].epi_tested : 0.0);
     std::printf("\n");
   }
   return 0;

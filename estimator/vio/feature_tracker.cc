@@ -1,7 +1,10 @@
 #include "estimator/vio/feature_tracker.h"
 
 #include <algorithm>
+#include <deque>
 #include <numeric>
+#include <unordered_map>
+#include <unordered_set>
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -21,6 +24,9 @@ constexpr double kRefineMinStep = 1.0 / 64;  // step-halving floor
 // only matters in the directions the patch does not constrain (a corner of one rectangle says little
 // about shear), where the affine part would otherwise wander and pull the position along.
 constexpr double kAffinePriorWeight = 2.0 * 2.0 / (0.1 * 0.1);
+// Fewest tracks alive over the span for the long-baseline epipolar test to run (twice the 8 of the
+// 8-point algorithm, so that RANSAC has a consensus to find).
+constexpr size_t kEpipolarMinTracks = 16;
 
 // Reference patch of one feature for the inverse compositional alignment (Baker & Matthews 2004,
 // "Lucas-Kanade 20 years on"): template, its gradients and the inverse Gauss-Newton Hessian are
@@ -207,6 +213,10 @@ struct FeatureTracker::State {
   std::vector<uint64_t> ids;
   std::vector<int> age;
   std::vector<Anchor> anchors;  // reference patches (FrontEndOptions::reference_mode), else unused
+  // The last epipolar_span_frames frames' features (id -> pixel), oldest first.
+  std::deque<std::unordered_map<uint64_t, cv::Point2f>> history;
+  // Tracks the epipolar test rejected, still tracked but no longer output (epipolar_keep_tracking).
+  std::unordered_set<uint64_t> hidden;
   uint64_t next_id = 1;
 };
 
@@ -225,6 +235,7 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
                               static_cast<size_t>(image.stride)).clone();
   last_tracked_ = 0;
   last_rejected_ = 0;
+  last_epipolar_rejected_.clear();
   const cv::Size win(options_.klt_window, options_.klt_window);
   std::vector<cv::Mat> cur_pyr;
   cv::buildOpticalFlowPyramid(cur, cur_pyr, win, options_.klt_pyramid_levels);
@@ -321,32 +332,69 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
     }
     // Fundamental-matrix RANSAC on undistorted points re-projected with a virtual pinhole
     // of focal 460 px (VINS-Mono rejectWithF), so the pixel threshold is model independent.
+    const double f = 460.0, cx = cur.cols / 2.0, cy = cur.rows / 2.0;
+    auto undistort = [&](const cv::Point2f& p) {
+      Eigen::Vector3d r;
+      camera_->Lift(Eigen::Vector2d(p.x, p.y), &r);
+      return cv::Point2f(static_cast<float>(f * r.x() / r.z() + cx), static_cast<float>(f * r.y() / r.z() + cy));
+    };
+    // Keeps the features whose keep[i] is set.
+    auto compact = [&](const std::vector<uchar>& keep) {
+      size_t k = 0;
+      for (size_t i = 0; i < next_kept.size(); ++i) {
+        if (!keep[i]) continue;
+        next_kept[k] = next_kept[i];
+        ids[k] = ids[i];
+        age[k] = age[i];
+        if (use_reference && k != i) anchors[k] = std::move(anchors[i]);  // (a self-move would empty it)
+        ++k;
+      }
+      next_kept.resize(k);
+      ids.resize(k);
+      age.resize(k);
+      if (use_reference) anchors.resize(k);
+    };
     if (next_kept.size() >= 8) {
       std::vector<cv::Point2f> ua, ub;
-      const double f = 460.0, cx = cur.cols / 2.0, cy = cur.rows / 2.0;
       for (size_t i = 0; i < next_kept.size(); ++i) {
-        Eigen::Vector3d ra, rb;
-        camera_->Lift(Eigen::Vector2d(prev_kept[i].x, prev_kept[i].y), &ra);
-        camera_->Lift(Eigen::Vector2d(next_kept[i].x, next_kept[i].y), &rb);
-        ua.emplace_back(f * ra.x() / ra.z() + cx, f * ra.y() / ra.z() + cy);
-        ub.emplace_back(f * rb.x() / rb.z() + cx, f * rb.y() / rb.z() + cy);
+        ua.push_back(undistort(prev_kept[i]));
+        ub.push_back(undistort(next_kept[i]));
       }
       std::vector<uchar> inl;
       cv::findFundamentalMat(ua, ub, cv::FM_RANSAC, options_.ransac_threshold_px, 0.99, inl);
       if (inl.size() == next_kept.size()) {
-        size_t k = 0;
-        for (size_t i = 0; i < next_kept.size(); ++i) {
-          if (!inl[i]) { ++last_rejected_; continue; }
-          next_kept[k] = next_kept[i];
-          ids[k] = ids[i];
-          age[k] = age[i];
-          if (use_reference && k != i) anchors[k] = std::move(anchors[i]);  // (a self-move would empty it)
-          ++k;
-        }
-        next_kept.resize(k);
-        ids.resize(k);
-        age.resize(k);
-        if (use_reference) anchors.resize(k);
+        for (uchar in : inl) last_rejected_ += in ? 0 : 1;
+        compact(inl);
+      }
+    }
+    // Long-baseline epipolar test (FrontEndOptions::epipolar_span_frames): a fundamental-matrix fit
+    // between this frame and the oldest one kept, on the tracks alive in both. OpenCV's USAC with its
+    // degeneracy check for F (DEGENSAC, Chum et al. 2005): on a road-dominated frame a plain RANSAC
+    // stops at an F that fits the road plane only and rejects the points off it (on the synthetic
+    // occlusion test, all the corners of the nearer plates).
+    if (options_.epipolar_span_frames > 0 && static_cast<int>(s.history.size()) == options_.epipolar_span_frames) {
+      const auto& old = s.history.front();
+      std::vector<cv::Point2f> ua, ub;
+      std::vector<size_t> which;
+      for (size_t i = 0; i < next_kept.size(); ++i) {
+        const auto it = old.find(ids[i]);
+        if (it == old.end() || s.hidden.count(ids[i])) continue;
+        ua.push_back(undistort(it->second));
+        ub.push_back(undistort(next_kept[i]));
+        which.push_back(i);
+      }
+      std::vector<uchar> inl;
+      if (which.size() >= kEpipolarMinTracks)
+        cv::findFundamentalMat(ua, ub, cv::USAC_DEFAULT, options_.epipolar_threshold_px, 0.99, inl);
+      if (!inl.empty() && inl.size() == which.size()) {
+        std::vector<uchar> keep(next_kept.size(), 1);
+        for (size_t j = 0; j < which.size(); ++j)
+          if (!inl[j]) {
+            if (options_.epipolar_keep_tracking) s.hidden.insert(ids[which[j]]);
+            else keep[which[j]] = 0;
+            last_epipolar_rejected_.push_back(ids[which[j]]);
+          }
+        compact(keep);
       }
     }
     s.pts = std::move(next_kept);
@@ -405,6 +453,22 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
   s.prev_pyr = std::move(cur_pyr);
   std::vector<FeatureObservation> out;
   out.reserve(s.pts.size());
+  if (options_.epipolar_span_frames > 0) {
+    std::unordered_map<uint64_t, cv::Point2f> now;
+    std::unordered_set<uint64_t> hidden;
+    for (size_t i = 0; i < s.pts.size(); ++i) {
+      if (s.hidden.count(s.ids[i])) {
+        hidden.insert(s.ids[i]);
+        continue;
+      }
+      now[s.ids[i]] = s.pts[i];
+      out.push_back({s.ids[i], s.pts[i].x, s.pts[i].y});
+    }
+    s.hidden = std::move(hidden);  // (only those still tracked)
+    s.history.push_back(std::move(now));
+    while (static_cast<int>(s.history.size()) > options_.epipolar_span_frames) s.history.pop_front();
+    return out;
+  }
   for (size_t i = 0; i < s.pts.size(); ++i) out.push_back({s.ids[i], s.pts[i].x, s.pts[i].y});
   return out;
 }

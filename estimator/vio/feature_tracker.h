@@ -1,7 +1,9 @@
 #pragma once
 // Image front end: Shi-Tomasi corners with a minimum distance, pyramidal Lucas-Kanade
 // tracking frame to frame, and outlier rejection by a fundamental-matrix RANSAC on
-// undistorted points (VINS-Mono feature_tracker, re-implemented).
+// undistorted points (VINS-Mono feature_tracker, re-implemented). Options: a reference patch per
+// feature (reference_mode) and a long-baseline epipolar test against occlusion-edge corners
+// (epipolar_span_frames).
 #include <memory>
 #include <vector>
 
@@ -21,6 +23,8 @@ class FeatureTracker {
   int last_tracked() const { return last_tracked_; }        // kept from previous frame
   int last_ransac_rejected() const { return last_rejected_; }
   int last_reanchored() const { return last_reanchored_; }  // given a new reference patch (reference_mode)
+  // Tracks the long-baseline epipolar test (FrontEndOptions::epipolar_span_frames) ended this frame.
+  const std::vector<uint64_t>& last_epipolar_rejected() const { return last_epipolar_rejected_; }
 
  private:
   struct State;
@@ -30,6 +34,7 @@ class FeatureTracker {
   int last_tracked_ = 0;
   int last_rejected_ = 0;
   int last_reanchored_ = 0;
+  std::vector<uint64_t> last_epipolar_rejected_;
 };
 
 }  // namespace skygvins::vio

@@ -105,6 +105,10 @@ bool VioOptions::IsValid(std::string* why) const {
     return fail("front_end.reference_min_zncc", front_end.reference_min_zncc, "needs -1 <= value < 1");
   if (!Positive(front_end.reference_max_correction_px))
     return fail("front_end.reference_max_correction_px", front_end.reference_max_correction_px, "needs > 0");
+  if (front_end.epipolar_span_frames < 0)
+    return fail("front_end.epipolar_span_frames", front_end.epipolar_span_frames, "needs >= 0 (0 = off)");
+  if (!Positive(front_end.epipolar_threshold_px))
+    return fail("front_end.epipolar_threshold_px", front_end.epipolar_threshold_px, "needs > 0");
   if (!Positive(failure.max_acc_bias)) return fail("failure.max_acc_bias", failure.max_acc_bias, "needs > 0");
   if (!Positive(failure.max_gyr_bias)) return fail("failure.max_gyr_bias", failure.max_gyr_bias, "needs > 0");
   if (!Positive(failure.max_translation_jump)) return fail("failure.max_translation_jump", failure.max_translation_jump, "needs > 0");

@@ -58,6 +58,17 @@ struct FrontEndOptions {
   // Dropping: street03 150 s 0.70 -> 0.50 %, bridge01 0.47 -> 0.26 % (patch 31).
   bool reference_drop_failed = true;
   bool subpixel_corners = false;   // cv::cornerSubPix on new corners (5x5 window)
+  // Long-baseline epipolar test (issue 5, depth-edge corners). A corner where a nearer surface
+  // occludes a farther one is no fixed 3D point: it slides along the occluding contour by a fraction
+  // of a pixel per frame, within the frame-to-frame RANSAC's 1 px, but the slide adds up. Every frame,
+  // a fundamental-matrix RANSAC between this frame and the one epipolar_span_frames back (tracks alive
+  // in both, undistorted to the virtual 460 px pinhole as the frame-to-frame RANSAC) drops the tracks
+  // further than epipolar_threshold_px from their epipolar line. 0 = off (the default).
+  int epipolar_span_frames = 0;
+  double epipolar_threshold_px = 1.0;
+  // A rejected track ends (false), or is tracked on but no longer output (true), so that its corner,
+  // still there, is not detected again as a new feature that passes the test for another span.
+  bool epipolar_keep_tracking = false;
 };
 
 // Failure detection bounds (GVINS estimator.cpp failureDetection).

@@ -5,6 +5,9 @@
 //  - Independently moving patches over a shifted background: with an inert RANSAC threshold the KLT
 //    follows the patches (they are real outliers, not tracking losses); with the default 1 px
 //    fundamental-matrix RANSAC they are rejected while the background tracks are kept.
+//  - Occlusion junctions (a background edge ending on a nearer plate's side): they pass the
+//    frame-to-frame RANSAC but the long-baseline epipolar test (epipolar_span_frames) drops them, and
+//    not the corners on the background or on the plates.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -290,6 +293,117 @@ TEST(FeatureTracker, ReferenceRefinementKeepsAShiftToATenthOfAPixel) {
   }
 }
 
+// Occlusion edges: a textured background moves by t per frame and opaque plain plates in front of it
+// (nearer: twice the image motion) by 2 t, both along t = (1.5, 0.75) px, which is the epipolar
+// direction of a sideways camera translation. Where a background edge ends on a plate's side edge the
+// corner seen (a T-junction) is no 3D point: it moves by (2 t_x, t_y), 0.67 px per frame off its
+// epipolar line, within the frame-to-frame RANSAC's 1 px, but 3.4 px after 5 frames.
+struct Plate {
+  double x0, y0, x1, y1;
+};
+
+Image RenderOcclusion(const std::vector<Rect>& rects, const std::vector<Plate>& plates, double k) {
+  const double tx = 1.5 * k, ty = 0.75 * k;
+  std::vector<double> v(kW * kH, 128.0);
+  for (const Rect& r : rects) {
+    const int xa = std::max(0, static_cast<int>(std::floor(r.x0 + tx - 5)));
+    const int xb = std::min(kW - 1, static_cast<int>(r.x1 + tx + 5));
+    const int ya = std::max(0, static_cast<int>(std::floor(r.y0 + ty - 5)));
+    const int yb = std::min(kH - 1, static_cast<int>(r.y1 + ty + 5));
+    for (int y = ya; y <= yb; ++y)
+      for (int x = xa; x <= xb; ++x) v[y * kW + x] += RectValue(r, x - tx, y - ty);
+  }
+  // Each plate carries a few dark squares, 12 px inside its sides: corners of its own, which are fixed
+  // points at its depth (they and the background tell the RANSAC the true epipolar geometry).
+  for (const Plate& p : plates)
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) {
+        const double u = x - 2 * tx, w = y - 2 * ty;
+        const double inside = Edge(p.x0, p.x1, u, 0.7) * Edge(p.y0, p.y1, w, 0.7);
+        if (inside < 1e-6) continue;
+        double plate = 215.0;
+        for (double y0 = p.y0 + 30; y0 + 20 < p.y1; y0 += 90)
+          plate -= 110.0 * Edge(p.x0 + 12, p.x1 - 12, u, 1.0) * Edge(y0, y0 + 20, w, 1.0);
+        v[y * kW + x] = (1.0 - inside) * v[y * kW + x] + inside * plate;
+      }
+  Image im;
+  for (int i = 0; i < kW * kH; ++i) im.px[i] = static_cast<uint8_t>(std::clamp(std::lround(v[i]), 0L, 255L));
+  return im;
+}
+
+struct OcclusionRun {
+  int junctions_seen = 0, junctions_kept = 0, background_seen = 0, background_kept = 0, rejected = 0;
+  int plate_seen = 0, plate_kept = 0;  // corners of the plates' squares
+};
+
+// Tracks 8 frames. Junctions: first-frame features within 3 px of a plate's side edge and more than 8 px
+// from its top and bottom (the plate's own corners are fixed points of the plate); background: more
+// than 25 px from every plate and the image border.
+OcclusionRun RunOcclusion(const FrontEndOptions& opt) {
+  const auto rects = RandomTexture(13, 320);
+  const std::vector<Plate> plates = {{100, 60, 160, 420}, {300, 40, 350, 300}, {470, 150, 530, 440}};
+  FeatureTracker tracker(opt, Camera());
+  const auto first = tracker.Track(RenderOcclusion(rects, plates, 0).View());
+  std::vector<FeatureObservation> last;
+  OcclusionRun run;
+  for (int k = 1; k <= 8; ++k) {
+    last = tracker.Track(RenderOcclusion(rects, plates, k).View());
+    run.rejected += static_cast<int>(tracker.last_epipolar_rejected().size());
+  }
+  std::map<uint64_t, FeatureObservation> kept;
+  for (const auto& o : last) kept[o.id] = o;
+  for (const auto& o : first) {
+    bool junction = false, near = o.u < 25 || o.v < 25 || o.u > kW - 25 || o.v > kH - 25;
+    for (const Plate& p : plates) {
+      const bool side = std::abs(o.u - p.x0) < 3 || std::abs(o.u - p.x1) < 3;
+      junction = junction || (side && o.v > p.y0 + 8 && o.v < p.y1 - 8);
+      near = near || (o.u > p.x0 - 25 && o.u < p.x1 + 25 && o.v > p.y0 - 25 && o.v < p.y1 + 25);
+    }
+    bool on_plate = false;
+    for (const Plate& p : plates)
+      on_plate = on_plate || (o.u > p.x0 + 8 && o.u < p.x1 - 8 && o.v > p.y0 + 8 && o.v < p.y1 - 8);
+    const auto it = kept.find(o.id);
+    if (on_plate) {
+      ++run.plate_seen;
+      run.plate_kept += it != kept.end() && std::hypot(it->second.u - o.u - 24.0, it->second.v - o.v - 12.0) < 0.3;
+    } else if (junction) {
+      ++run.junctions_seen;
+      run.junctions_kept += it != kept.end();
+    } else if (!near) {
+      ++run.background_seen;
+      run.background_kept += it != kept.end() && std::hypot(it->second.u - o.u - 12.0, it->second.v - o.v - 6.0) < 0.3;
+    }
+  }
+  return run;
+}
+
+TEST(FeatureTracker, LongBaselineEpipolarTestDropsOcclusionJunctionsOnly) {
+  FrontEndOptions off;
+  off.epipolar_span_frames = 0;
+  const OcclusionRun a = RunOcclusion(off);
+  // Control: the junctions pass the frame-to-frame RANSAC.
+  ASSERT_GE(a.junctions_seen, 8) << "the detector should find corners on the plates' side edges";
+  EXPECT_GE(a.junctions_kept, a.junctions_seen / 2);
+  EXPECT_GE(a.background_kept, a.background_seen * 9 / 10);
+  ASSERT_GE(a.plate_seen, 8);
+  for (bool keep_tracking : {false, true}) {
+    FrontEndOptions on = off;
+    on.epipolar_span_frames = 5;
+    on.epipolar_keep_tracking = keep_tracking;
+    const OcclusionRun b = RunOcclusion(on);
+    std::printf("keep tracking %d: junctions: %d seen, output %d (test off) / %d (on); background: %d seen, %d / %d; "
+                "plate squares: %d seen, %d / %d; rejected by the test %d\n",
+                keep_tracking ? 1 : 0, a.junctions_seen, a.junctions_kept, b.junctions_kept, b.background_seen,
+                a.background_kept, b.background_kept, b.plate_seen, a.plate_kept, b.plate_kept, b.rejected);
+    // With the test: the junctions go; the background corners and those on the plates (fixed points at
+    // another depth) stay.
+    EXPECT_LE(b.junctions_kept, b.junctions_seen / 5) << keep_tracking;
+    EXPECT_GE(b.background_kept, a.background_kept * 95 / 100) << keep_tracking;
+    EXPECT_GE(b.plate_kept, a.plate_kept * 9 / 10) << keep_tracking;
+    EXPECT_GE(b.rejected, a.junctions_kept - b.junctions_kept) << keep_tracking;
+  }
+}
+
 TEST(FeatureTracker, ReferenceOptionsAreValidated) {
   VioOptions o;
   std::string why;
@@ -303,6 +417,13 @@ TEST(FeatureTracker, ReferenceOptionsAreValidated) {
   o.front_end.reference_max_scale = 1.0;
   EXPECT_FALSE(o.IsValid(&why));
   o.front_end.reference_max_scale = 2.0;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.front_end.epipolar_span_frames = -1;
+  EXPECT_FALSE(o.IsValid(&why));
+  o.front_end.epipolar_span_frames = 5;
+  o.front_end.epipolar_threshold_px = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  o.front_end.epipolar_threshold_px = 1.0;
   EXPECT_TRUE(o.IsValid(&why)) << why;
 }
 
