@@ -35,7 +35,6 @@ inline bool ApplyFrontEnd(const std::string& kv, vio::FrontEndOptions* fe, std::
   else if (key == "reference_drop_failed") fe->reference_drop_failed = v != 0;
   else if (key == "epipolar_span_frames") fe->epipolar_span_frames = static_cast<int>(v);
   else if (key == "epipolar_threshold_px") fe->epipolar_threshold_px = v;
-  else if (key == "epipolar_keep_tracking") fe->epipolar_keep_tracking = v != 0;
   else {
     *error = "--front-end: unknown key '" + key + "'";
     return false;

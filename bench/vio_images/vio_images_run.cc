@@ -6,7 +6,7 @@
 //                  ransac_threshold_px, klt_window, klt_pyramid_levels, corner_quality, subpixel_corners,
 //                  reference_mode, reference_patch_px, reference_max_age, reference_max_scale,
 //                  reference_min_zncc, reference_max_correction_px, reference_drop_failed,
-//                  epipolar_span_frames, epipolar_threshold_px, epipolar_keep_tracking)
+//                  epipolar_span_frames, epipolar_threshold_px)
 // The dataset must have been simulated with `skygvins sim --forward-images`. Options come from
 // dataset.yaml and --set exactly as in vio_run (bench/vio/vio_dataset_run.h), so the two runs differ
 // only in where the features come from.

@@ -4,7 +4,6 @@
 #include <deque>
 #include <numeric>
 #include <unordered_map>
-#include <unordered_set>
 #include <Eigen/Dense>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -215,8 +214,6 @@ struct FeatureTracker::State {
   std::vector<Anchor> anchors;  // reference patches (FrontEndOptions::reference_mode), else unused
   // The last epipolar_span_frames frames' features (id -> pixel), oldest first.
   std::deque<std::unordered_map<uint64_t, cv::Point2f>> history;
-  // Tracks the epipolar test rejected, still tracked but no longer output (epipolar_keep_tracking).
-  std::unordered_set<uint64_t> hidden;
   uint64_t next_id = 1;
 };
 
@@ -378,7 +375,7 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
       std::vector<size_t> which;
       for (size_t i = 0; i < next_kept.size(); ++i) {
         const auto it = old.find(ids[i]);
-        if (it == old.end() || s.hidden.count(ids[i])) continue;
+        if (it == old.end()) continue;
         ua.push_back(undistort(it->second));
         ub.push_back(undistort(next_kept[i]));
         which.push_back(i);
@@ -390,8 +387,7 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
         std::vector<uchar> keep(next_kept.size(), 1);
         for (size_t j = 0; j < which.size(); ++j)
           if (!inl[j]) {
-            if (options_.epipolar_keep_tracking) s.hidden.insert(ids[which[j]]);
-            else keep[which[j]] = 0;
+            keep[which[j]] = 0;
             last_epipolar_rejected_.push_back(ids[which[j]]);
           }
         compact(keep);
@@ -455,19 +451,9 @@ std::vector<FeatureObservation> FeatureTracker::Track(const GrayImageView& image
   out.reserve(s.pts.size());
   if (options_.epipolar_span_frames > 0) {
     std::unordered_map<uint64_t, cv::Point2f> now;
-    std::unordered_set<uint64_t> hidden;
-    for (size_t i = 0; i < s.pts.size(); ++i) {
-      if (s.hidden.count(s.ids[i])) {
-        hidden.insert(s.ids[i]);
-        continue;
-      }
-      now[s.ids[i]] = s.pts[i];
-      out.push_back({s.ids[i], s.pts[i].x, s.pts[i].y});
-    }
-    s.hidden = std::move(hidden);  // (only those still tracked)
+    for (size_t i = 0; i < s.pts.size(); ++i) now[s.ids[i]] = s.pts[i];
     s.history.push_back(std::move(now));
     while (static_cast<int>(s.history.size()) > options_.epipolar_span_frames) s.history.pop_front();
-    return out;
   }
   for (size_t i = 0; i < s.pts.size(); ++i) out.push_back({s.ids[i], s.pts[i].x, s.pts[i].y});
   return out;

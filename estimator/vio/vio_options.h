@@ -63,12 +63,15 @@ struct FrontEndOptions {
   // of a pixel per frame, within the frame-to-frame RANSAC's 1 px, but the slide adds up. Every frame,
   // a fundamental-matrix RANSAC between this frame and the one epipolar_span_frames back (tracks alive
   // in both, undistorted to the virtual 460 px pinhole as the frame-to-frame RANSAC) drops the tracks
-  // further than epipolar_threshold_px from their epipolar line. 0 = off (the default).
+  // further than epipolar_threshold_px from their epipolar line; the corner may be detected again as a
+  // new feature (hiding it instead was worse, 3 of 3 s1 runs). 0 = off (the default).
+  // Span 5, 1 px, front_end_accuracy 30-60 s: observations in depth-edge tracks whose best 3D point
+  // fits worse than 2 px, street01 s1 11.2 -> 3.9 %, bridge01 s1 4.8 -> 0.7 %; it also ends 7-28 % of
+  // the background tracks that live 5 frames (bridge01). VIO from images, 300 s, images/tracks ATE
+  // (bench/vio/README.md, session 10): mean of 9 runs 3.11 -> 2.48x, better on 7 of 9; worse on
+  // bridge01 s90210 (1.49 -> 2.10x) and street03 s90210 (0.70 -> 0.78x), hence off.
   int epipolar_span_frames = 0;
   double epipolar_threshold_px = 1.0;
-  // A rejected track ends (false), or is tracked on but no longer output (true), so that its corner,
-  // still there, is not detected again as a new feature that passes the test for another span.
-  bool epipolar_keep_tracking = false;
 };
 
 // Failure detection bounds (GVINS estimator.cpp failureDetection).

@@ -380,28 +380,24 @@ OcclusionRun RunOcclusion(const FrontEndOptions& opt) {
 TEST(FeatureTracker, LongBaselineEpipolarTestDropsOcclusionJunctionsOnly) {
   FrontEndOptions off;
   off.epipolar_span_frames = 0;
-  const OcclusionRun a = RunOcclusion(off);
+  FrontEndOptions on = off;
+  on.epipolar_span_frames = 5;
+  const OcclusionRun a = RunOcclusion(off), b = RunOcclusion(on);
+  std::printf("junctions: %d seen, output %d (test off) / %d (on); background: %d seen, %d / %d; plate squares: "
+              "%d seen, %d / %d; rejected by the test %d\n",
+              a.junctions_seen, a.junctions_kept, b.junctions_kept, b.background_seen, a.background_kept,
+              b.background_kept, b.plate_seen, a.plate_kept, b.plate_kept, b.rejected);
   // Control: the junctions pass the frame-to-frame RANSAC.
   ASSERT_GE(a.junctions_seen, 8) << "the detector should find corners on the plates' side edges";
   EXPECT_GE(a.junctions_kept, a.junctions_seen / 2);
   EXPECT_GE(a.background_kept, a.background_seen * 9 / 10);
   ASSERT_GE(a.plate_seen, 8);
-  for (bool keep_tracking : {false, true}) {
-    FrontEndOptions on = off;
-    on.epipolar_span_frames = 5;
-    on.epipolar_keep_tracking = keep_tracking;
-    const OcclusionRun b = RunOcclusion(on);
-    std::printf("keep tracking %d: junctions: %d seen, output %d (test off) / %d (on); background: %d seen, %d / %d; "
-                "plate squares: %d seen, %d / %d; rejected by the test %d\n",
-                keep_tracking ? 1 : 0, a.junctions_seen, a.junctions_kept, b.junctions_kept, b.background_seen,
-                a.background_kept, b.background_kept, b.plate_seen, a.plate_kept, b.plate_kept, b.rejected);
-    // With the test: the junctions go; the background corners and those on the plates (fixed points at
-    // another depth) stay.
-    EXPECT_LE(b.junctions_kept, b.junctions_seen / 5) << keep_tracking;
-    EXPECT_GE(b.background_kept, a.background_kept * 95 / 100) << keep_tracking;
-    EXPECT_GE(b.plate_kept, a.plate_kept * 9 / 10) << keep_tracking;
-    EXPECT_GE(b.rejected, a.junctions_kept - b.junctions_kept) << keep_tracking;
-  }
+  // With the test: the junctions go; the background corners and those on the plates (fixed points at
+  // another depth) stay.
+  EXPECT_LE(b.junctions_kept, b.junctions_seen / 5);
+  EXPECT_GE(b.background_kept, a.background_kept * 95 / 100);
+  EXPECT_GE(b.plate_kept, a.plate_kept * 9 / 10);
+  EXPECT_GE(b.rejected, a.junctions_kept - b.junctions_kept);
 }
 
 TEST(FeatureTracker, ReferenceOptionsAreValidated) {
