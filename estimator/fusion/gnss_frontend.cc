@@ -136,8 +136,7 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
   struct Cand {
     size_t rec;
     const gnss::SignalObs* sig;
-    gnss::SatState st;     // Sagnac-rotated (see below)
-    Eigen::Vector3d p_tx, v_tx;  // ECEF at transmission, not rotated
+    gnss::SatState st;  // ECEF at transmission; Sagnac-rotated once the receiver is known (step 2)
     double freq_hz;
     double pr_corr;  // pseudorange + c*(dt_sat - tgd): still contains iono/tropo
     ReceiverStd std;
@@ -218,15 +217,7 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
       r.verdict_reason = "unknown carrier frequency";
       continue;
     }
-    // Sagnac: rotate the satellite position by the Earth rotation during the travel time. P/c is
-    // only a first guess (it holds the receiver clock bias, up to 1 ms: a rotation error of
-    // omega * dt_r, which shifts the solution ~0.15 m east per 0.37 ms at 31 deg latitude); the
-    // geometric travel time replaces it once the receiver position is known (step 2).
-    const Eigen::Vector3d p_tx = st.p_ecef, v_tx = st.v_ecef;
-    const double tau = sig->pseudorange_m / kSpeedOfLight;
-    st.p_ecef = gnss::SagnacRotate(p_tx, tau);
-    st.v_ecef = gnss::SagnacRotate(v_tx, tau);
-    cands.push_back(Cand{ri, sig, st, p_tx, v_tx, f, sig->pseudorange_m + kSpeedOfLight * (st.clock_bias_s - tgd), rs});
+    cands.push_back(Cand{ri, sig, st, f, sig->pseudorange_m + kSpeedOfLight * (st.clock_bias_s - tgd), rs});
   }
   lock_count_ = std::move(new_lock);
 
@@ -234,7 +225,12 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
   std::optional<Eigen::Vector3d> rcv = prior_ecef;
   if (!rcv) {
     std::vector<WlsObs> rough;
-    for (const Cand& c : cands) rough.push_back({c.st.p_ecef, c.pr_corr, 10.0, ClockIndex(out.sats[c.rec].id.system)});
+    // Without a position the Earth rotation is over P/c: it holds the receiver clock bias (up to
+    // 1 ms, a rotation error of omega * dt_r that shifts the fix ~0.15 m east per 0.37 ms at 31 deg
+    // latitude), good enough for this rough fix only.
+    for (const Cand& c : cands)
+      rough.push_back({gnss::SagnacRotate(c.st.p_ecef, c.sig->pseudorange_m / kSpeedOfLight), c.pr_corr, 10.0,
+                       ClockIndex(out.sats[c.rec].id.system)});
     WlsFix fix;
     if (SolvePositionWls(rough, Eigen::Vector3d::Zero(), &fix) && fix.ok) rcv = fix.p_ecef;
   }
@@ -244,12 +240,13 @@ GnssEpochResult GnssFrontEnd::Process(const gnss::ObsEpoch& epoch, TimeNs t_ns,
                                       : "no receiver position yet (rough fix failed)";
     return out;
   }
-  // Geometric travel time |p_s(t_tx) - p_r| / c for the Earth rotation (as the simulator and
-  // RTKLIB's geodist; a metre of receiver error changes it by 3 ns, a negligible rotation).
+  // Sagnac: rotate the satellites by the Earth rotation over the geometric travel time
+  // |p_s(t_tx) - p_r| / c (as the simulator and RTKLIB's geodist; a metre of receiver error changes
+  // it by 3 ns, a negligible rotation).
   for (Cand& c : cands) {
-    const double tau = (c.p_tx - *rcv).norm() / kSpeedOfLight;
-    c.st.p_ecef = gnss::SagnacRotate(c.p_tx, tau);
-    c.st.v_ecef = gnss::SagnacRotate(c.v_tx, tau);
+    const double tau = (c.st.p_ecef - *rcv).norm() / kSpeedOfLight;
+    c.st.p_ecef = gnss::SagnacRotate(c.st.p_ecef, tau);
+    c.st.v_ecef = gnss::SagnacRotate(c.st.v_ecef, tau);
   }
   const Lla lla = EcefToLla(*rcv);
   const Eigen::Matrix3d R_enu_ecef = RotEnuFromEcef(lla.lat_rad, lla.lon_rad);

@@ -255,7 +255,7 @@ bool MarginalizationInfo::Marginalize(std::string* why) {
 }
 
 int FactorPrior(const Eigen::MatrixXd& A, const Eigen::VectorXd& g, Eigen::MatrixXd* J, Eigen::VectorXd* r0) {
-  // A = P^T L L^T P by a rank-revealing pivoted Cholesky (LAPACK dpstrf's scheme, O(n^3/3), ~30x
+  // A = P^T L L^T P by a rank-revealing pivoted Cholesky (LAPACK dpstrf's scheme, O(n^3), far
   // cheaper than an eigen-decomposition at n = 150): J = L^T P and r0 = L11^-1 (P g)_1..k. It stops
   // once the largest remaining pivot is at the rounding level of A (n eps max diag, or kEigenEps):
   // the rest is A's nullspace (the gauge) and stays free. Eigen's LDLT, used before, went on past
