@@ -545,6 +545,18 @@ struct Estimator::Impl {
     p->v_enu = fix_v_enu;
     p->cov_p_enu = fix_cov_p + fix_cov_v * dt * dt;
     p->cov_v_enu = fix_cov_v;
+    // The fix is the antenna's; the pose is the body's: p_b = p_ant - R_enu_b l (and v_b = v_ant -
+    // R_enu_b (w x l)). Without a heading only the vertical part of R l is known (the attitude
+    // filter's tilt); its horizontal part, of unknown direction, goes into the covariance.
+    const Eigen::Vector3d lever_w = q_w_b * opt.p_b_antenna;
+    if (heading_ok) {
+      const Eigen::Matrix3d Rz = RotZ(psi_heading);
+      p->p_enu -= Rz * lever_w;
+      if (const Eigen::Vector3d* w = GyroNear(t)) p->v_enu -= Rz * (q_w_b * w->cross(opt.p_b_antenna));
+    } else {
+      p->p_enu.z() -= lever_w.z();
+      p->cov_p_enu.topLeftCorner<2, 2>() += Eigen::Matrix2d::Identity() * 0.5 * lever_w.head<2>().squaredNorm();
+    }
     p->q_enu_b = heading_ok ? Eigen::Quaterniond(Eigen::AngleAxisd(psi_heading, Eigen::Vector3d::UnitZ())) * q_w_b : q_w_b;
     p->yaw_offset_rad = heading_ok ? psi_heading : 0.0;
     p->p_ecef = anchor_ecef + R_enu_ecef.transpose() * p->p_enu;

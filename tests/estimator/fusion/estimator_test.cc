@@ -239,6 +239,42 @@ TEST(Estimator, GnssOnlyOutputIsDopplerSmoothed) {
   EXPECT_GT(fix_sigma, 2.0 * rms);
 }
 
+TEST(Estimator, FixBasedPoseIsTheBodyNotTheAntenna) {
+  // Before the GNSS-VI alignment (and without VIO) the pose comes from the fix, which is the
+  // antenna's position. Level and static: the vertical part of the lever arm is known from the
+  // tilt, its horizontal part (unknown yaw) goes into the covariance. The old code published the
+  // antenna: 0.70 m high.
+  EstimatorOptions o;
+  o.mode = EstimatorMode::kGvins;
+  o.p_b_antenna = Eigen::Vector3d(-0.2, 0.0, 0.7);
+  std::string why;
+  auto e = Estimator::Create(o, &why);
+  ASSERT_TRUE(e) << why;
+  gnss::EphemerisStore store;
+  LoadConstellation(e.get(), &store);
+  TruthReceiver rx;
+  rx.p_ecef = TestReceiverEcef();  // the antenna
+  const Lla lla = EcefToLla(rx.p_ecef);
+  const Eigen::Matrix3d R_enu_ecef = RotEnuFromEcef(lla.lat_rad, lla.lon_rad);
+  int n = 0;
+  for (int i = 0; i < 5 * 200; ++i) {
+    const TimeNs t = kT0 + static_cast<TimeNs>(i) * 5'000'000;
+    ASSERT_TRUE(e->AddImu(StaticImu(t)).ok());
+    if (i % 20 == 0) {
+      ASSERT_TRUE(e->AddGnssEpoch(MakeEpoch(store, gnss::GnssTime::FromGpstNs(t), rx, 10.0)).ok());
+    }
+    for (const PoseEstimate& p : e->TakeNewPoses()) {
+      if (!p.global_valid || p.t_ns < kT0 + 2 * kNsPerSec) continue;
+      const Eigen::Vector3d d = R_enu_ecef * (p.p_ecef - rx.p_ecef);  // body - antenna, ENU
+      EXPECT_NEAR(d.z(), -0.7, 0.02) << "t = " << NsToSec(p.t_ns - kT0) << " s";
+      EXPECT_LT(d.head<2>().norm(), 0.05);  // horizontal lever not applied without a heading...
+      EXPECT_GE(p.cov_p_enu(0, 0), 0.5 * 0.04);  // ...but accounted for
+      ++n;
+    }
+  }
+  EXPECT_GT(n, 20);
+}
+
 TEST(Estimator, ReorderedInputGivesTheSameResult) {
   auto a = Make(EstimatorMode::kGvins);
   auto b = Make(EstimatorMode::kGvins);
