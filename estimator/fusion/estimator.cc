@@ -229,6 +229,7 @@ struct Estimator::Impl {
     gnss_fe.ResetTracking();
     sky.Reset();
     aligner.Reset(why);
+    pre_tight.clear();
     if (vio_) {
       vio_->Reset(why);
       vio_resets_seen = vio_->Health().num_resets;
@@ -314,6 +315,11 @@ struct Estimator::Impl {
     return aligner.last_update_t_ns();
   }
   TimeNs tight_since_t = 0;
+  // Epochs processed before the window fuses tightly (the last kPreTightKeepS): handed to the
+  // window when the alignment is done, so its first solves hold every epoch its keyframes span
+  // (the window drops the ones older than its oldest keyframe), not just the newest one.
+  std::deque<GnssEpochResult> pre_tight;
+  static constexpr double kPreTightKeepS = 10.0;
 
   // Local state at time t from the VIO (propagated pose, corrected to t by its velocity).
   std::optional<LocalState> LocalAt(TimeNs t) const {
@@ -366,6 +372,7 @@ struct Estimator::Impl {
       snap.resets++;
       snap.last_reset_reason = "VIO reset: " + h.last_reset_reason;
       aligner.Reset("VIO reset");
+      pre_tight.clear();
     }
   }
 
@@ -424,8 +431,13 @@ struct Estimator::Impl {
       if (gnss_win && aligner.aligned()) {
         // Three-step initialization done: hand psi/anchor to the window and fuse tightly.
         gnss_win->Initialize(aligner.psi(), aligner.anchor_ecef(), aligner.R_ecef_enu());
+        for (const GnssEpochResult& old : pre_tight) gnss_win->AddEpoch(old);
+        pre_tight.clear();
         gnss_win->AddEpoch(r);
         tight_since_t = t;
+      } else if (gnss_win) {
+        while (!pre_tight.empty() && NsToSec(t - pre_tight.front().t_ns) > kPreTightKeepS) pre_tight.pop_front();
+        pre_tight.push_back(r);
       }
       if (aligner.aligned() && aligner.last_update_t_ns() == t) {
         snap.last_solve_ms = aligner.last_solve_ms();
@@ -817,6 +829,7 @@ struct Estimator::Impl {
       ComponentHealth h;
       h.name = "estimator";
       h.values = {{"resets", static_cast<double>(snap.resets)}, {"solve_ms", snap.last_solve_ms}};
+      if (Tight()) h.values.push_back({"window_gnss_epochs", static_cast<double>(gnss_win->num_epochs())});
       h.message = std::string(EstimatorStateName(s.state)) + ": " + s.state_reason;
       switch (s.state) {
         case EstimatorState::kGnssVio: h.level = HealthLevel::kOk; break;

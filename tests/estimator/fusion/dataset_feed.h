@@ -53,6 +53,8 @@ struct EpochView {  // what a consumer sees right after a GNSS epoch (or a frame
   std::string reason;
   std::vector<SatelliteRecord> sats;
   TimeNs sats_t_ns = 0;
+  bool after_frame = false;     // taken after a camera frame (and its solve), else after a GNSS epoch
+  int window_gnss_epochs = -1;  // estimator health value (GNSS epochs the tight window holds); -1: absent
 };
 
 struct FeedResult {
@@ -150,6 +152,10 @@ inline FeedResult FeedDataset(const dataset::Dataset& ds, const EstimatorOptions
       v.t_ns = ev.t;
       v.state = s.state;
       v.reason = s.state_reason;
+      v.after_frame = ev.kind == 1;
+      for (const ComponentHealth& h : s.health)
+        for (const auto& [key, value] : h.values)
+          if (h.name == "estimator" && key == "window_gnss_epochs") v.window_gnss_epochs = static_cast<int>(value);
       if (s.gnss_epoch_t_ns != last_view_epoch && ev.kind == 1) {
         // Satellites after the solve that fused them (residuals come from the window).
         last_view_epoch = s.gnss_epoch_t_ns;

@@ -14,6 +14,7 @@
 namespace skygvins::fusion {
 namespace {
 
+using testing::EpochView;
 using testing::FeedConfig;
 using testing::FeedDataset;
 using testing::FeedResult;
@@ -114,6 +115,26 @@ TEST(EstimatorDataset, GvinsRecoversYawOffsetAndAnchor) {
               std::sqrt(sum_pos2 / n), std::sqrt(sum_var / n));
   EXPECT_GT(ratio, 0.3) << "reported sigma far larger than the error";
   EXPECT_LT(ratio, 8.0) << "reported sigma far smaller than the error";
+}
+
+TEST(EstimatorDataset, TightWindowStartsWithEveryEpochItsKeyframesSpan) {
+  // When the GNSS-VI alignment hands over to the window, the epochs received before it that the
+  // window's keyframes still span go in with it (10 Hz GNSS: tens of epochs). The old code gave
+  // the first solves only the newest epoch: on street02 seed 2 the height then jumped from 0.03 m
+  // (the Doppler-smoothed fix) to 1.0 m and took 3 s to come back.
+  LOAD_OR_SKIP("bridge01", ds);
+  const FeedResult r = FeedDataset(ds, OptionsFor(ds.info, "gvins"), FeedConfig{});
+  ASSERT_TRUE(r.ok) << r.error;
+  const EpochView* first = nullptr;
+  for (const EpochView& v : r.views)
+    if (v.after_frame && v.state == EstimatorState::kGnssVio && v.window_gnss_epochs >= 0) {
+      first = &v;
+      break;
+    }
+  ASSERT_NE(first, nullptr) << "never fused tightly";
+  std::printf("first tight solve at %.2f s: %d GNSS epochs in the window\n", NsToSec(first->t_ns - r.t0),
+              first->window_gnss_epochs);
+  EXPECT_GE(first->window_gnss_epochs, 10) << "at " << NsToSec(first->t_ns - r.t0) << " s";
 }
 
 TEST(EstimatorDataset, ResultDoesNotDependOnHeapLayout) {
