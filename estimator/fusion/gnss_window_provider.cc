@@ -299,9 +299,26 @@ void GnssWindowProvider::AddMarginalizationTerms(const vio::WindowParameters& w,
   }
 }
 
-void GnssWindowProvider::AppendMarginalizedBlocks(vio::MarginalizationKind kind, int leaving_index,
-                                                  std::vector<const double*>* blocks) {
-  if (kind != vio::MarginalizationKind::kOldest || leaving_index != 0) return;
+void GnssWindowProvider::MarkLeaving(const vio::WindowParameters& w) {
+  for (auto& ep : epochs_) {
+    int i = 0;
+    double tau = 0.0;
+    if (!Bracket(w, ep->t_ns, &i, &tau)) {
+      if (ep->t_ns < w.t_ns[0]) ep->leaving = true;
+      continue;
+    }
+    if (i != 0) break;
+    ep->leaving = true;
+  }
+}
+
+void GnssWindowProvider::AppendMarginalizedBlocks(const vio::WindowParameters& w, vio::MarginalizationKind kind,
+                                                  int leaving_index, std::vector<const double*>* blocks) {
+  if (!initialized_ || kind != vio::MarginalizationKind::kOldest || leaving_index != 0) return;
+  // Asked before AddMarginalizationTerms too: a leaving epoch's clock that only the old prior
+  // references (a system chained through an epoch without its satellites) must be dropped there,
+  // or the new prior keeps it and points at freed memory once the epoch is erased.
+  MarkLeaving(w);
   for (auto& ep : epochs_) {
     if (!ep->leaving) continue;
     for (int s = 0; s < 4; ++s) blocks->push_back(&ep->clk[s]);

@@ -101,7 +101,7 @@ class GnssWindowProvider final : public vio::WindowFactorProvider {
   void OnSolved(const vio::WindowParameters& window, bool usable) override;
   void AddMarginalizationTerms(const vio::WindowParameters& window, vio::MarginalizationKind kind, int leaving_index,
                                vio::MarginalizationInfo* info) override;
-  void AppendMarginalizedBlocks(vio::MarginalizationKind kind, int leaving_index,
+  void AppendMarginalizedBlocks(const vio::WindowParameters& window, vio::MarginalizationKind kind, int leaving_index,
                                 std::vector<const double*>* blocks) override;
   void OnWindowSlid(vio::MarginalizationKind kind, int leaving_index) override;
   void OnReset() override;
@@ -122,6 +122,8 @@ class GnssWindowProvider final : public vio::WindowFactorProvider {
   };
   // Bracketing states of t (i, tau) in the window; false outside [t_0, t_last].
   static bool Bracket(const vio::WindowParameters& w, TimeNs t, int* i, double* tau);
+  // Flags the epochs that leave with state 0: those it brackets and those older than the window.
+  void MarkLeaving(const vio::WindowParameters& w);
   Eigen::Vector3d AntennaEcef(const vio::WindowParameters& w, int i, double tau) const;
   // prev: the epoch before e in the window (nullptr: none); unmeasured systems continue its clocks.
   void InitClocks(const vio::WindowParameters& w, int i, double tau, const Epoch* prev, Epoch* e) const;

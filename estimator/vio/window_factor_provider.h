@@ -74,10 +74,14 @@ class WindowFactorProvider {
   // Step 4: add terms touching the leaving state (and own blocks to drop with it).
   virtual void AddMarginalizationTerms(const WindowParameters& window, MarginalizationKind kind,
                                        int leaving_index, MarginalizationInfo* info) = 0;
-  // Step 4b: own blocks to eliminate where the existing prior references them (e.g. the clock
-  // of a GNSS epoch that leaves with the oldest state). Blocks not in the prior are ignored.
-  virtual void AppendMarginalizedBlocks(MarginalizationKind /*kind*/, int /*leaving_index*/,
-                                        std::vector<const double*>* /*blocks*/) {}
+  // Step 4b: own blocks that leave with the state (e.g. the clocks of a GNSS epoch that leaves
+  // with the oldest state), to eliminate where the existing prior references them. VIO asks
+  // before step 4 (to drop them from the old prior) and after it: the answer must not depend on
+  // whether AddMarginalizationTerms ran. A block the old prior references and no drop lists
+  // stays in the new prior, so a provider that frees its memory afterwards leaves the prior
+  // pointing at freed memory. Blocks not in the prior are ignored.
+  virtual void AppendMarginalizedBlocks(const WindowParameters& /*window*/, MarginalizationKind /*kind*/,
+                                        int /*leaving_index*/, std::vector<const double*>* /*blocks*/) {}
   // Step 5: old address -> new address of own blocks that move when the window slides.
   virtual void AppendAddressShift(MarginalizationKind /*kind*/, int /*leaving_index*/,
                                   std::unordered_map<const double*, double*>* /*shift*/) {}

@@ -361,7 +361,7 @@ void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
   if (kind == MarginalizationKind::kOldest) {
     if (prior_) {
       std::vector<const double*> leaving = {pose_par_[0].data(), sb_par_[0].data()};
-      for (WindowFactorProvider* p : providers_) p->AppendMarginalizedBlocks(kind, 0, &leaving);
+      for (WindowFactorProvider* p : providers_) p->AppendMarginalizedBlocks(wp, kind, 0, &leaving);
       std::vector<int> drop;
       for (size_t b = 0; b < prior_blocks_.size(); ++b)
         if (std::find(leaving.begin(), leaving.end(), prior_blocks_[b]) != leaving.end())
@@ -429,7 +429,7 @@ void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
                                        : std::vector<const double*>{pose_par_[N_ - 1].data(), sb_par_[N_ - 1].data()};
   // Provider blocks eliminated now (their memory may be reused by new blocks): forget them too.
   const int leave = kind == MarginalizationKind::kOldest ? 0 : N_ - 1;
-  for (WindowFactorProvider* p : providers_) p->AppendMarginalizedBlocks(kind, leave, &gone);
+  for (WindowFactorProvider* p : providers_) p->AppendMarginalizedBlocks(wp, kind, leave, &gone);
   RecordFirstEstimates(gone, shift);
   if (!GaugeObserved()) health_.prior_gauge_leak = PriorGaugeLeak(*prior_);
 }

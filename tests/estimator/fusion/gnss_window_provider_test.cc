@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "estimator/common/geodesy.h"
+#include "estimator/vio/marginalization.h"
 #include "tests/estimator/fusion/synthetic_gnss.h"
 
 namespace skygvins::fusion {
@@ -216,6 +217,107 @@ TEST(GnssWindowProvider, ClockStaysChainedThroughEpochsWithoutItsSystem) {
       EXPECT_NEAR(gps_mean, 0.0, 0.1);
     }
   }
+}
+
+TEST(GnssWindowProvider, ChainedClockLeavesThePriorWithItsEpoch) {
+  // Regression (street02 seed 3, 900 s, skygvins-otsu: SIGSEGV at 463 s). Epoch 1 has no GPS
+  // satellite, but its GPS clock is chained (chain_all_clocks), and the next epoch comes after a
+  // gap (> max_epoch_gap_s: no clock factor to it). When epoch 0 leaves, the prior keeps epoch
+  // 1's clocks. When epoch 1 leaves, nothing of its own refers to its GPS clock, so only the old
+  // prior's drop list can eliminate it. VIO builds that list (AppendMarginalizedBlocks) before
+  // AddMarginalizationTerms; it came out empty then, the new prior kept the clock, and the
+  // epoch's memory was freed under it.
+  const Eigen::Vector3d p = TestReceiverEcef();
+  const Lla lla = EcefToLla(p);
+  const Eigen::Matrix3d R_ecef_enu = RotEnuFromEcef(lla.lat_rad, lla.lon_rad).transpose();
+  auto meas = [&](int clock_index, int k) {
+    const double az = 0.7 * k + 0.3 * clock_index, el = 0.35 + 0.12 * k;
+    const Eigen::Vector3d e(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
+    GnssMeasurement m;
+    m.clock_index = clock_index;
+    m.sat = SatId{clock_index == 0 ? GnssSystem::kGps : GnssSystem::kGlonass, k + 1};
+    m.sat_p_ecef = p + 2.2e7 * (R_ecef_enu * e);
+    m.pseudorange_m = 2.2e7 + 150.0;
+    m.pr_sigma_m = 1.0;
+    m.el_rad = el;
+    return m;
+  };
+  const TimeNs t0 = 5'000'000'000, dt = 100'000'000;
+  // States at 0, 0.1, 0.2, 3.0 and 3.1 s; epochs at 0.02, 0.12 and 2.98 s (inside [state k,
+  // state k + 1), the last one 2.86 s after epoch 1).
+  const std::array<TimeNs, 5> t_state = {t0, t0 + dt, t0 + 2 * dt, t0 + 30 * dt, t0 + 31 * dt};
+  auto epoch = [&](int k, bool gps) {
+    GnssEpochResult r;
+    r.has_fix = true;
+    r.t_ns = k == 2 ? t_state[3] - dt / 5 : t_state[k] + dt / 5;
+    for (int s = 0; s < 6 && gps; ++s) r.meas.push_back(meas(0, s));
+    for (int s = 0; s < 4; ++s) r.meas.push_back(meas(1, s));
+    return r;
+  };
+  GnssWindowOptions wo;
+  wo.robust = false;
+  GnssWindowProvider provider(wo);
+  provider.Initialize(0.0, p, R_ecef_enu);
+  provider.AddEpoch(epoch(0, true));
+  provider.AddEpoch(epoch(1, false));  // GPS unseen: its clock only chained
+  provider.AddEpoch(epoch(2, true));
+  // Four states at rest at the local origin; slid by value as VIO does.
+  std::array<std::array<double, 7>, 4> pose;
+  std::array<std::array<double, 9>, 4> sb{};
+  for (auto& q : pose) q = {0, 0, 0, 0, 0, 0, 1};
+  auto window = [&](int first) {
+    vio::WindowParameters w;
+    w.num_states = 4;
+    for (int i = 0; i < 4; ++i) {
+      w.t_ns.push_back(t_state[first + i]);
+      w.pose.push_back(pose[i].data());
+      w.speed_bias.push_back(sb[i].data());
+    }
+    return w;
+  };
+  const vio::WindowParameters w1 = window(0);
+  {
+    ceres::Problem::Options po;
+    po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    provider.AddToProblem(w1, &problem);  // initializes every epoch's clocks
+  }
+  // Marginalization 1: state 0 and epoch 0 leave.
+  auto m1 = std::make_shared<vio::MarginalizationInfo>();
+  provider.AddMarginalizationTerms(w1, vio::MarginalizationKind::kOldest, 0, m1.get());
+  std::string why;
+  ASSERT_TRUE(m1->Marginalize(&why)) << why;
+  std::unordered_map<const double*, double*> shift;
+  for (int i = 1; i < 4; ++i) {
+    shift[pose[i].data()] = pose[i - 1].data();
+    shift[sb[i].data()] = sb[i - 1].data();
+  }
+  const std::vector<double*> prior1 = m1->KeptBlocks(shift);
+  provider.OnWindowSlid(vio::MarginalizationKind::kOldest, 0);
+  // Provider blocks of the prior other than psi and the anchor: epoch 1's clocks and drift.
+  const vio::WindowParameters w2 = window(1);
+  const std::vector<double*> global = provider.CovarianceBlocks();  // anchor, psi
+  ASSERT_EQ(global.size(), 2u);
+  std::vector<const double*> epoch1_blocks;
+  for (const double* b : prior1) {
+    bool window_block = std::find(global.begin(), global.end(), b) != global.end();
+    for (int i = 0; i < 4; ++i) window_block = window_block || b == pose[i].data() || b == sb[i].data();
+    if (!window_block) epoch1_blocks.push_back(b);
+  }
+  ASSERT_GE(epoch1_blocks.size(), 3u) << "GPS clock, GLONASS clock and drift of epoch 1";
+  // Marginalization 2 in VIO's order: the old prior's drop list first.
+  std::vector<const double*> leaving = {pose[0].data(), sb[0].data()};
+  provider.AppendMarginalizedBlocks(w2, vio::MarginalizationKind::kOldest, 0, &leaving);
+  for (const double* b : epoch1_blocks)
+    EXPECT_NE(std::find(leaving.begin(), leaving.end(), b), leaving.end()) << "epoch 1 block not listed as leaving";
+  auto m2 = std::make_shared<vio::MarginalizationInfo>();
+  std::vector<int> drop;
+  for (size_t b = 0; b < prior1.size(); ++b)
+    if (std::find(leaving.begin(), leaving.end(), prior1[b]) != leaving.end()) drop.push_back(static_cast<int>(b));
+  m2->AddResidualBlock(vio::CreateMarginalizationFactor(m1), nullptr, prior1, drop);
+  provider.AddMarginalizationTerms(w2, vio::MarginalizationKind::kOldest, 0, m2.get());
+  ASSERT_TRUE(m2->Marginalize(&why)) << why;
+  for (const double* b : epoch1_blocks) EXPECT_FALSE(m2->Keeps(b)) << "the new prior keeps a block of epoch 1";
 }
 
 }  // namespace
