@@ -257,16 +257,16 @@ void GnssWindowProvider::AddMarginalizationTerms(const vio::WindowParameters& w,
   // A non-keyframe that leaves (second newest) takes no GNSS information with it: its epochs are
   // re-bracketed by the neighbouring states at the next solve.
   if (!initialized_ || kind != vio::MarginalizationKind::kOldest || leaving_index != 0) return;
+  MarkLeaving(w);
   Epoch* prev = nullptr;
   for (auto& ep : epochs_) {
     Epoch* e = ep.get();
     int i = 0;
     double tau = 0.0;
-    if (!Bracket(w, e->t_ns, &i, &tau)) {
-      if (e->t_ns < w.t_ns[0]) e->leaving = true;  // never in the window: nothing to keep
-      continue;
-    }
-    if (i != 0) {
+    // Not bracketed: older than the window (leaving, never in it: nothing to keep) or newer than
+    // its newest state.
+    if (!Bracket(w, e->t_ns, &i, &tau)) continue;
+    if (!e->leaving) {
       // First epoch that stays: the clock factors from the last leaving epoch go into the prior.
       if (prev && prev->leaving && e->clocks_initialized) {
         const double dt = NsToSec(e->t_ns - prev->t_ns);
@@ -282,7 +282,6 @@ void GnssWindowProvider::AddMarginalizationTerms(const vio::WindowParameters& w,
       break;
     }
     if (!e->clocks_initialized) InitClocks(w, i, tau, prev, e);
-    e->leaving = true;
     if (AddEpochFactors(w, e, i, tau, nullptr, info) > 0) in_prior_ = true;
     if (prev && prev->leaving) {
       const double dt = NsToSec(e->t_ns - prev->t_ns);

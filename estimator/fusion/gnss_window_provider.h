@@ -122,7 +122,8 @@ class GnssWindowProvider final : public vio::WindowFactorProvider {
   };
   // Bracketing states of t (i, tau) in the window; false outside [t_0, t_last].
   static bool Bracket(const vio::WindowParameters& w, TimeNs t, int* i, double* tau);
-  // Flags the epochs that leave with state 0: those it brackets and those older than the window.
+  // Flags the epochs that leave with state 0: those it brackets and those older than the window
+  // (idempotent; AppendMarginalizedBlocks and AddMarginalizationTerms both start with it).
   void MarkLeaving(const vio::WindowParameters& w);
   Eigen::Vector3d AntennaEcef(const vio::WindowParameters& w, int i, double tau) const;
   // prev: the epoch before e in the window (nullptr: none); unmeasured systems continue its clocks.

@@ -138,23 +138,30 @@ TEST(GnssWindowProvider, EpochOutsideTheWindowWaitsAndGaugeFollowsFactors) {
 // past (GVINS keeps all four clocks in every state): when GPS returns with a common 5 m jump on
 // every GPS pseudorange, the chained clock cannot absorb it and the jump shows in the residuals;
 // with the chain broken the fresh GPS clock absorbs it (a free height + clock shift in a canyon).
+// Satellite k of a system (clock_index 0: GPS, 1: GLONASS) at 2.2e7 m from the receiver at p, on a
+// spread of azimuths and elevations; the receiver clock is 150 m in every system.
+GnssMeasurement RestingMeas(const Eigen::Vector3d& p, const Eigen::Matrix3d& R_ecef_enu, int clock_index, int k,
+                            double excess_m, bool doppler) {
+  const double az = 0.7 * k + 0.3 * clock_index, el = 0.35 + 0.12 * k;
+  const Eigen::Vector3d e(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
+  GnssMeasurement m;
+  m.clock_index = clock_index;
+  m.sat = SatId{clock_index == 0 ? GnssSystem::kGps : GnssSystem::kGlonass, k + 1};
+  m.sat_p_ecef = p + 2.2e7 * (R_ecef_enu * e);
+  m.pseudorange_m = 2.2e7 + 150.0 + excess_m;
+  m.pr_sigma_m = 1.0;
+  m.has_doppler = doppler;  // receiver and satellites at rest, zero clock drift: pins the drift
+  m.rr_sigma_mps = 0.1;
+  m.el_rad = el;
+  return m;
+}
+
 TEST(GnssWindowProvider, ClockStaysChainedThroughEpochsWithoutItsSystem) {
   const Eigen::Vector3d p = TestReceiverEcef();
   const Lla lla = EcefToLla(p);
   const Eigen::Matrix3d R_ecef_enu = RotEnuFromEcef(lla.lat_rad, lla.lon_rad).transpose();
   auto meas = [&](int clock_index, int k, double excess_m) {
-    const double az = 0.7 * k + 0.3 * clock_index, el = 0.35 + 0.12 * k;
-    const Eigen::Vector3d e(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
-    GnssMeasurement m;
-    m.clock_index = clock_index;
-    m.sat = SatId{clock_index == 0 ? GnssSystem::kGps : GnssSystem::kGlonass, k + 1};
-    m.sat_p_ecef = p + 2.2e7 * (R_ecef_enu * e);
-    m.pseudorange_m = 2.2e7 + 150.0 + excess_m;  // receiver clock 150 m in every system
-    m.pr_sigma_m = 1.0;
-    m.has_doppler = true;  // receiver and satellites at rest, zero clock drift: pins the drift
-    m.rr_sigma_mps = 0.1;
-    m.el_rad = el;
-    return m;
+    return RestingMeas(p, R_ecef_enu, clock_index, k, excess_m, true);
   };
   const TimeNs t0 = 5'000'000'000;
   auto epoch = [&](int k, bool gps, double gps_excess_m) {
@@ -230,18 +237,8 @@ TEST(GnssWindowProvider, ChainedClockLeavesThePriorWithItsEpoch) {
   const Eigen::Vector3d p = TestReceiverEcef();
   const Lla lla = EcefToLla(p);
   const Eigen::Matrix3d R_ecef_enu = RotEnuFromEcef(lla.lat_rad, lla.lon_rad).transpose();
-  auto meas = [&](int clock_index, int k) {
-    const double az = 0.7 * k + 0.3 * clock_index, el = 0.35 + 0.12 * k;
-    const Eigen::Vector3d e(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
-    GnssMeasurement m;
-    m.clock_index = clock_index;
-    m.sat = SatId{clock_index == 0 ? GnssSystem::kGps : GnssSystem::kGlonass, k + 1};
-    m.sat_p_ecef = p + 2.2e7 * (R_ecef_enu * e);
-    m.pseudorange_m = 2.2e7 + 150.0;
-    m.pr_sigma_m = 1.0;
-    m.el_rad = el;
-    return m;
-  };
+  // No Doppler: the drift of a leaving epoch is then also held by the clock factors alone.
+  auto meas = [&](int clock_index, int k) { return RestingMeas(p, R_ecef_enu, clock_index, k, 0.0, false); };
   const TimeNs t0 = 5'000'000'000, dt = 100'000'000;
   // States at 0, 0.1, 0.2, 3.0 and 3.1 s; epochs at 0.02, 0.12 and 2.98 s (inside [state k,
   // state k + 1), the last one 2.86 s after epoch 1).
