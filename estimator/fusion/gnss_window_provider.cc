@@ -325,6 +325,15 @@ void GnssWindowProvider::AppendMarginalizedBlocks(const vio::WindowParameters& w
   }
 }
 
+void GnssWindowProvider::AppendLiveBlocks(std::vector<const double*>* blocks) const {
+  blocks->push_back(&psi_);  // members: alive as long as the provider
+  blocks->push_back(anchor_);
+  for (const auto& ep : epochs_) {
+    for (int s = 0; s < 4; ++s) blocks->push_back(&ep->clk[s]);
+    blocks->push_back(&ep->drift);
+  }
+}
+
 void GnssWindowProvider::OnWindowSlid(vio::MarginalizationKind kind, int /*leaving_index*/) {
   if (kind != vio::MarginalizationKind::kOldest) return;
   while (!epochs_.empty() && epochs_.front()->leaving) epochs_.pop_front();

@@ -103,6 +103,7 @@ class GnssWindowProvider final : public vio::WindowFactorProvider {
                                vio::MarginalizationInfo* info) override;
   void AppendMarginalizedBlocks(const vio::WindowParameters& window, vio::MarginalizationKind kind, int leaving_index,
                                 std::vector<const double*>* blocks) override;
+  void AppendLiveBlocks(std::vector<const double*>* blocks) const override;
   void OnWindowSlid(vio::MarginalizationKind kind, int leaving_index) override;
   void OnReset() override;
   // Global position and yaw are observed once GNSS factors are in the window or in its prior.

@@ -57,6 +57,9 @@ class VioEstimator::Impl {
   // After a usable solve: the joint covariance the providers asked for (window_factor_provider.h).
   void ProviderCovariance(ceres::Problem* problem, const std::vector<double*>& blocks, const WindowParameters& wp);
   void Marginalize(MarginalizationKind kind);
+  // Drops the prior (with a reason) if one of its blocks is neither a window state nor a live
+  // provider block; true if it did. Called before anything reads the prior's blocks.
+  bool DropStalePrior();
   void ComputeNewestCovariance();
   bool GaugeObserved() const;
   double PriorGaugeLeak(const MarginalizationInfo& info) const;

@@ -125,6 +125,10 @@ struct VioHealth {
   // relative to its total, |H U| / |H| (0 for a consistent prior; grows when re-linearized
   // states give it spurious yaw information). -1: prior holds blocks of a factor provider.
   double prior_gauge_leak = 0.0;
+  // Priors dropped because they referenced a block that is neither a window state nor a live
+  // provider block (freed memory); the reason is in `reasons` of that solve and here.
+  int stale_priors_dropped = 0;
+  std::string last_stale_prior;
 };
 
 }  // namespace skygvins::vio

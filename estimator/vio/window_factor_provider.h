@@ -82,6 +82,10 @@ class WindowFactorProvider {
   // pointing at freed memory. Blocks not in the prior are ignored.
   virtual void AppendMarginalizedBlocks(const WindowParameters& /*window*/, MarginalizationKind /*kind*/,
                                         int /*leaving_index*/, std::vector<const double*>* /*blocks*/) {}
+  // Every own block alive now (every block the provider may have put into the prior). VIO checks
+  // the prior against the window's states and these before it reads the prior's blocks: a block
+  // in neither was freed, and the prior is dropped (reported) instead of read.
+  virtual void AppendLiveBlocks(std::vector<const double*>* /*blocks*/) const {}
   // Step 5: old address -> new address of own blocks that move when the window slides.
   virtual void AppendAddressShift(MarginalizationKind /*kind*/, int /*leaving_index*/,
                                   std::unordered_map<const double*, double*>* /*shift*/) {}

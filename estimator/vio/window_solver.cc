@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <unordered_map>
 #include <unordered_set>
@@ -91,9 +92,38 @@ void VioEstimator::Impl::ParametersToStates() {
   fm_.SetInverseDepths(inv_depth_);
 }
 
+bool VioEstimator::Impl::DropStalePrior() {
+  if (!prior_) return false;
+  std::vector<const double*> live;
+  live.reserve(2 * static_cast<size_t>(N_ + 1) + 64);
+  for (int i = 0; i <= N_; ++i) {
+    live.push_back(pose_par_[i].data());
+    live.push_back(sb_par_[i].data());
+  }
+  for (const WindowFactorProvider* p : providers_) p->AppendLiveBlocks(&live);
+  std::sort(live.begin(), live.end());
+  for (size_t b = 0; b < prior_blocks_.size(); ++b) {
+    if (std::binary_search(live.begin(), live.end(), static_cast<const double*>(prior_blocks_[b]))) continue;
+    char msg[160];
+    std::snprintf(msg, sizeof(msg),
+                  "marginalization prior dropped: its block %zu of %zu is neither a window state nor a live "
+                  "provider block",
+                  b, prior_blocks_.size());
+    health_.reasons.emplace_back(msg);
+    health_.last_stale_prior = msg;
+    ++health_.stale_priors_dropped;
+    prior_.reset();
+    prior_blocks_.clear();
+    fej_.Clear();
+    return true;
+  }
+  return false;
+}
+
 bool VioEstimator::Impl::Optimize(SolveTiming* timing) {
   const auto t0 = std::chrono::steady_clock::now();
   const int k = N_;
+  DropStalePrior();
   StatesToParameters();
   ceres::Problem::Options po;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -355,6 +385,7 @@ bool MarginalCovariance(ceres::Problem* problem, const std::vector<double*>& blo
 
 void VioEstimator::Impl::Marginalize(MarginalizationKind kind) {
   StatesToParameters();
+  DropStalePrior();
   const WindowParameters wp = MakeWindowParameters(N_ + 1);
   auto info = std::make_shared<MarginalizationInfo>();
   std::unordered_map<const double*, double*> shift;

@@ -2,11 +2,16 @@
 
 #include <gtest/gtest.h>
 
+#include <ceres/ceres.h>
+
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 
+#include "estimator/vio/marginalization.h"
 #include "estimator/vio/trajectory_metrics.h"
+#include "estimator/vio/window_factor_provider.h"
 #include "tests/estimator/vio/synthetic_scene.h"
 
 namespace skygvins::vio {
@@ -43,9 +48,10 @@ struct RunResult {
 // estimator tracks (a corner on a depth edge: not a fixed 3D point).
 RunResult RunScene(double seconds, const Eigen::Vector3d& bg, double pixel_sigma, unsigned seed,
                    const VioOptions& options = SceneOptions(), double corrupt_after = -1.0,
-                   int drifting_every = 0) {
+                   int drifting_every = 0, WindowFactorProvider* provider = nullptr) {
   const SyntheticScene scene(seed);
   VioEstimator vio(options, SceneCamera());
+  if (provider) vio.AddFactorProvider(provider);
   std::mt19937 rng(seed);
   RunResult out;
   const double imu_rate = 200.0, cam_rate = 10.0;
@@ -250,6 +256,72 @@ TEST(VioEstimator, DetectsAWindowThatHasSwitchedItsVisionOffAndResets) {
   ASSERT_TRUE(bad.initialized);
   EXPECT_GE(bad.health.num_resets, 1);
   EXPECT_NE(bad.health.last_reset_reason.find("visual factors"), std::string::npos) << bad.health.last_reset_reason;
+}
+
+// A provider with one scalar block, tied weakly to the oldest pose, so that every marginalization
+// keeps it in the prior. From `free_after_slides` on it moves the block to fresh memory at every
+// slide without telling VIO (no AppendAddressShift, no AppendMarginalizedBlocks): the fault of a
+// provider that frees a block the prior still references.
+class MovingBlockProvider : public WindowFactorProvider {
+ public:
+  explicit MovingBlockProvider(int free_after_slides) : free_after_(free_after_slides) {}
+  void AddToProblem(const WindowParameters& w, ceres::Problem* problem) override {
+    problem->AddParameterBlock(x_.get(), 1);
+    problem->AddResidualBlock(new ceres::AutoDiffCostFunction<Tie, 1, 1, 7>(new Tie), nullptr, x_.get(), w.pose[0]);
+  }
+  void AddMarginalizationTerms(const WindowParameters& w, MarginalizationKind kind, int leaving_index,
+                               MarginalizationInfo* info) override {
+    if (kind != MarginalizationKind::kOldest || leaving_index != 0) return;
+    info->AddResidualBlock(new ceres::AutoDiffCostFunction<Tie, 1, 1, 7>(new Tie), nullptr, {x_.get(), w.pose[0]},
+                           {1});
+  }
+  void AppendLiveBlocks(std::vector<const double*>* blocks) const override {
+    if (report_live_) blocks->push_back(x_.get());
+  }
+  void OnWindowSlid(MarginalizationKind kind, int /*leaving_index*/) override {
+    if (kind != MarginalizationKind::kOldest || ++slides_ < free_after_) return;
+    auto moved = std::make_unique<double[]>(1);  // allocated before the old one is freed: a new address
+    moved[0] = x_[0];
+    x_ = std::move(moved);
+  }
+  bool report_live_ = true;
+
+ private:
+  struct Tie {  // x - 0.01 p_x of the oldest pose, unit weight
+    template <typename T>
+    bool operator()(const T* x, const T* pose, T* r) const {
+      r[0] = x[0] - T(0.01) * pose[0];
+      return true;
+    }
+  };
+  std::unique_ptr<double[]> x_ = std::make_unique<double[]>(1);
+  int free_after_;
+  int slides_ = 0;
+};
+
+TEST(VioEstimator, DropsAPriorThatReferencesAFreedProviderBlockWithAReason) {
+  // Control: the block stays put; its prior is kept and nothing is dropped.
+  MovingBlockProvider fixed(1 << 30);
+  const RunResult ok = RunScene(8.0, Eigen::Vector3d::Zero(), 0.5, 5, SceneOptions(), -1.0, 0, &fixed);
+  ASSERT_TRUE(ok.initialized);
+  EXPECT_EQ(ok.health.stale_priors_dropped, 0) << ok.health.last_stale_prior;
+  // The block moves after 3 slides: the prior references freed memory. VIO must notice before it
+  // reads the block, drop the prior, say why, and go on tracking without a reset.
+  MovingBlockProvider moving(3);
+  const RunResult r = RunScene(8.0, Eigen::Vector3d::Zero(), 0.5, 5, SceneOptions(), -1.0, 0, &moving);
+  ASSERT_TRUE(r.initialized);
+  EXPECT_GE(r.health.stale_priors_dropped, 1);
+  EXPECT_NE(r.health.last_stale_prior.find("neither a window state nor a live provider block"), std::string::npos)
+      << r.health.last_stale_prior;
+  EXPECT_EQ(r.health.num_resets, 0) << r.health.last_reset_reason;
+  EXPECT_EQ(r.health.state, VioState::kTracking);
+  const AteResult se3 = AlignedAte(r.est, r.ref, false);
+  EXPECT_LT(se3.rmse, 0.01 * se3.path_length) << "ATE " << se3.rmse << " m over " << se3.path_length << " m";
+  // A provider that does not report its live blocks loses its prior too (it is not trusted).
+  MovingBlockProvider silent(1 << 30);
+  silent.report_live_ = false;
+  const RunResult s2 = RunScene(8.0, Eigen::Vector3d::Zero(), 0.5, 5, SceneOptions(), -1.0, 0, &silent);
+  EXPECT_GE(s2.health.stale_priors_dropped, 1);
 }
 
 }  // namespace
