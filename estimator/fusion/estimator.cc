@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <deque>
+#include <limits>
 #include <sstream>
 #include <variant>
 
@@ -390,6 +392,55 @@ struct Estimator::Impl {
     return best;
   }
 
+  // The window innovation test (GnssOptions::innovation_gate_sigma): each pseudorange against
+  // the window's prediction, the antenna from the VIO state and the clocks from the newest fused
+  // epoch. A common offset (the clock prediction's error, shared by every satellite) is removed
+  // with the median, so the test needs 3 predicted satellites. NLOS delays the sky mask let
+  // through are metres; the prediction is good to decimetres.
+  void GateByInnovation(TimeNs t, const Eigen::Vector3d& p_ant, GnssEpochResult* r) const {
+    double clk[4];
+    bool has[4];
+    if (!gnss_win->PredictClocks(t, opt.gnss.innovation_max_clock_age_s, clk, has)) return;
+    std::vector<double> innov(r->meas.size(), std::numeric_limits<double>::quiet_NaN());
+    std::vector<double> sorted;
+    for (size_t i = 0; i < r->meas.size(); ++i) {
+      const GnssMeasurement& m = r->meas[i];
+      if (!has[m.clock_index]) continue;
+      innov[i] = m.pseudorange_m - (m.sat_p_ecef - p_ant).norm() - clk[m.clock_index];
+      sorted.push_back(innov[i]);
+    }
+    if (sorted.size() < 3) return;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double offset = sorted[sorted.size() / 2];
+    const bool have_cov = gnss_win->covariance_t_ns() != 0;
+    std::vector<GnssMeasurement> kept;
+    kept.reserve(r->meas.size());
+    for (size_t i = 0; i < r->meas.size(); ++i) {
+      const GnssMeasurement& m = r->meas[i];
+      if (std::isfinite(innov[i])) {
+        const Eigen::Vector3d e = (m.sat_p_ecef - p_ant).normalized();
+        const double var_p = have_cov ? e.dot(gnss_win->cov_p_ecef() * e) : 0.0;
+        const double d = innov[i] - offset;
+        const double sigma = std::sqrt(m.pr_sigma_m * m.pr_sigma_m + var_p);
+        if (std::abs(d) > opt.gnss.innovation_gate_sigma * sigma) {
+          SatelliteRecord& rec = r->sats[m.record_index];
+          rec.reason = SatReason::kInnovation;
+          rec.used = false;
+          rec.has_residual = true;
+          rec.pr_residual_m = d;  // the innovation: this satellite was not in the solve
+          char why[96];
+          std::snprintf(why, sizeof(why), "; innovation %+.1f m > %.1f sigma (%.2f m)", d,
+                        opt.gnss.innovation_gate_sigma, sigma);
+          rec.verdict_reason += why;
+          ++r->innovation_excluded;
+          continue;
+        }
+      }
+      kept.push_back(m);
+    }
+    r->meas = std::move(kept);
+  }
+
   void OnGnss(const gnss::ObsEpoch& epoch, TimeNs t) {
     if (opt.mode == EstimatorMode::kVio) return;
     CheckVioResets();
@@ -420,6 +471,8 @@ struct Estimator::Impl {
     if (const Eigen::Vector3d* w = GyroNear(t))
       for (GnssMeasurement& m : r.meas) m.omega_b = *w;
     if (Tight()) {
+      if (prior && opt.gnss.fault_exclusion.value_or(false) && opt.gnss.innovation_gate_sigma > 0.0)
+        GateByInnovation(t, *prior, &r);
       gnss_win->AddEpoch(r);  // factors enter the window at the next solve
       if (!r.has_fix && r.meas_without_fix)
         for (const GnssMeasurement& m : r.meas) {
@@ -814,6 +867,7 @@ struct Estimator::Impl {
       h.name = "gnss_solution";
       h.values = {{"used_satellites", static_cast<double>(snap.num_used_satellites)},
                   {"fde_excluded", static_cast<double>(last_epoch.fde_excluded)},
+                  {"innovation_excluded", static_cast<double>(last_epoch.innovation_excluded)},
                   {"gdop", last_epoch.gdop}};
       if (!gnss_mode) {
         h.message = "not used in vio mode";
@@ -830,6 +884,8 @@ struct Estimator::Impl {
       h.name = "estimator";
       h.values = {{"resets", static_cast<double>(snap.resets)}, {"solve_ms", snap.last_solve_ms}};
       if (Tight()) h.values.push_back({"window_gnss_epochs", static_cast<double>(gnss_win->num_epochs())});
+      // Priors the VIO dropped because a block was no longer alive (0 unless a provider is faulty).
+      if (vio_) h.values.push_back({"stale_priors_dropped", static_cast<double>(vio_->Health().stale_priors_dropped)});
       h.message = std::string(EstimatorStateName(s.state)) + ": " + s.state_reason;
       switch (s.state) {
         case EstimatorState::kGnssVio: h.level = HealthLevel::kOk; break;

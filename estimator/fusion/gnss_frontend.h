@@ -65,6 +65,7 @@ struct GnssEpochResult {
   bool sky_used = false;                // a sky mask contributed verdicts
   std::string sky_status;               // e.g. "mask from 0.04 s away", "no sky image within 0.25 s"
   int fde_excluded = 0;
+  int innovation_excluded = 0;          // by the estimator's window innovation test
   // No fix (too few satellites or GDOP), but the preselected measurements are in meas for tight
   // coupling, which fuses even a single satellite (GVINS; the window holds the position). Their
   // records keep reason GEOMETRY until the estimator fuses them.

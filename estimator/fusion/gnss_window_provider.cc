@@ -325,6 +325,22 @@ void GnssWindowProvider::AppendMarginalizedBlocks(const vio::WindowParameters& w
   }
 }
 
+bool GnssWindowProvider::PredictClocks(TimeNs t, double max_age_s, double clk[4], bool has[4]) const {
+  if (!initialized_ || last_fused_t_ == 0) return false;
+  for (auto it = epochs_.rbegin(); it != epochs_.rend(); ++it) {
+    const Epoch& e = **it;
+    if (e.t_ns > last_fused_t_ || !e.clocks_initialized) continue;
+    const double dt = NsToSec(t - e.t_ns);
+    if (dt < 0.0 || dt > max_age_s) return false;
+    for (int s = 0; s < 4; ++s) {
+      has[s] = e.has_clk[s];
+      clk[s] = e.clk[s] + e.drift * dt;
+    }
+    return true;
+  }
+  return false;
+}
+
 void GnssWindowProvider::AppendLiveBlocks(std::vector<const double*>* blocks) const {
   blocks->push_back(&psi_);  // members: alive as long as the provider
   blocks->push_back(anchor_);

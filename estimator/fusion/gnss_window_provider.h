@@ -78,6 +78,11 @@ class GnssWindowProvider final : public vio::WindowFactorProvider {
   int num_epochs() const { return static_cast<int>(epochs_.size()); }
   int factors_in_last_solve() const { return factors_last_; }
 
+  // Receiver clock bias per system (m) predicted at t from the newest epoch fused in a usable
+  // solve (its clock plus drift times the gap); false if there is none within max_age_s of t.
+  // has[s]: the epoch holds a clock of system s.
+  bool PredictClocks(TimeNs t, double max_age_s, double clk[4], bool has[4]) const;
+
   // Residuals (unwhitened, metres and m/s) of the newest fused epoch after the last solve.
   struct Residual {
     SatId sat;

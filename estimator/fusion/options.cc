@@ -81,6 +81,10 @@ bool EstimatorOptions::Validate(std::string* why) const {
   if (!(g.chi2_alpha > 0.0 && g.chi2_alpha < 0.5)) return Fail(why, Kv("gnss.chi2_alpha", g.chi2_alpha, "must be in (0, 0.5)"));
   if (!(g.stale_after_s > 0.0)) return Fail(why, Kv("gnss.stale_after_s", g.stale_after_s, "must be > 0"));
   if (!(g.huber_whitened > 0.0)) return Fail(why, Kv("gnss.huber_whitened", g.huber_whitened, "must be > 0"));
+  if (!(g.innovation_gate_sigma == 0.0 || (g.innovation_gate_sigma >= 1.0 && g.innovation_gate_sigma <= 100.0)))
+    return Fail(why, Kv("gnss.innovation_gate_sigma", g.innovation_gate_sigma, "must be 0 (off) or in [1, 100]"));
+  if (!(g.innovation_max_clock_age_s > 0.0 && g.innovation_max_clock_age_s <= 10.0))
+    return Fail(why, Kv("gnss.innovation_max_clock_age_s", g.innovation_max_clock_age_s, "must be in (0, 10]"));
   if (sky.neighbourhood_radius_px < 0 || sky.neighbourhood_radius_px > 64)
     return Fail(why, Kv("sky.neighbourhood_radius_px", sky.neighbourhood_radius_px, "must be in [0, 64]"));
   if (!(sky.attitude_sigma_deg >= 0.0 && sky.attitude_sigma_deg <= 10.0))
@@ -204,6 +208,8 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
     return true;
   }
   double* number = key == "gnss.huber_whitened"           ? &o->gnss.huber_whitened
+                   : key == "gnss.innovation_gate_sigma"  ? &o->gnss.innovation_gate_sigma
+                   : key == "gnss.innovation_max_clock_age_s" ? &o->gnss.innovation_max_clock_age_s
                    : key == "gnss.elevation_mask_deg"     ? &o->gnss.elevation_mask_deg
                    : key == "gnss.los_elevation_mask_deg" ? &o->gnss.los_elevation_mask_deg
                    : key == "sky.los_min_sky_fraction"    ? &o->sky.los_min_sky_fraction
@@ -230,7 +236,7 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
     return true;
   }
   return Fail(why, "option '" + k + "' unknown (gnss.fault_exclusion, gnss.robust_loss, gnss.chain_all_clocks, "
-                   "gnss.huber_whitened, "
+                   "gnss.huber_whitened, gnss.innovation_gate_sigma, gnss.innovation_max_clock_age_s, "
                    "gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px, "
                    "sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px, "
                    "sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations, window_function_tolerance, "

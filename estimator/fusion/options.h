@@ -57,6 +57,16 @@ struct GnssOptions {
   std::optional<bool> fault_exclusion;
   std::optional<bool> robust_loss;
   double huber_whitened = 2.0;             // Huber threshold, sigmas of the whitened residual
+  // With fault exclusion, once the window fuses tightly: every pseudorange of a new epoch is
+  // tested against the window's prediction (antenna from the VIO state, clocks from the newest
+  // fused epoch plus drift, a common offset removed by the median) and dropped beyond this many
+  // sigmas (code sigma and the window's position sigma along the line of sight). In a canyon an
+  // epoch has too few satellites for the snapshot chi-square test; the window predicts the range
+  // to decimetres. 0 = off. 3 measured on seeds 1-3, 360 s (bench/table3/README.md, session 12):
+  // skygvins-local street02 0.278 / 0.637 / 1.02 -> 0.238 / 0.371 / 0.657 m, otsu and ours within
+  // -2..+1 % elsewhere; 2 cost 17 % on street03 seed 3 (otsu 0.096 -> 0.111 m).
+  double innovation_gate_sigma = 3.0;
+  double innovation_max_clock_age_s = 1.0;  // older newest fused epoch: no prediction, no test
   // Every mode, as GVINS: a constellation's receiver clock stays in the window's epochs once
   // measured and is chained (bias-drift factor) through epochs without its satellites
   // (GnssWindowOptions::chain_all_clocks). false: the chain breaks where the system is unseen.

@@ -41,6 +41,7 @@ const char* SatReasonName(SatReason r) {
     case SatReason::kLowElevation: return "LOW_ELEVATION";
     case SatReason::kNlos: return "NLOS";
     case SatReason::kFdeExcluded: return "FDE_EXCLUDED";
+    case SatReason::kInnovation: return "INNOVATION_EXCLUDED";
     case SatReason::kGeometry: return "GEOMETRY";
     case SatReason::kNotInitialized: return "NOT_INITIALIZED";
     case SatReason::kModeVio: return "MODE_VIO";

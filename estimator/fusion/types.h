@@ -103,6 +103,7 @@ enum class SatReason : uint8_t {
   kGeometry,           // too few satellites / GDOP too large for this epoch: GNSS skipped
   kNotInitialized,     // no position yet to compute elevation / back-projection
   kModeVio,            // estimator runs in vio mode
+  kInnovation,         // pseudorange far from the window's prediction (GnssOptions::innovation_gate_sigma)
 };
 const char* SatReasonName(SatReason r);  // "USED", "NO_EPHEMERIS", "NLOS", "FDE_EXCLUDED", ...
 

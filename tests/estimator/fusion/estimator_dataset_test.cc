@@ -3,6 +3,9 @@
 // mask's NLOS verdicts never reaching a residual, and a GNSS outage with re-anchoring.
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -190,6 +193,68 @@ TEST(EstimatorDataset, NlosSatelliteNeverContributesAResidual) {
   EXPECT_GT(nlos, 100);              // street01 is a canyon: the mask must call some satellites NLOS
   EXPECT_GT(used_with_residual, 500);  // and the LOS ones are fused
   EXPECT_EQ(r.final_snapshot.state, EstimatorState::kGnssVio) << r.final_snapshot.state_reason;
+  // The GNSS window never left the VIO prior pointing at a block it had freed.
+  double stale = -1;
+  for (const ComponentHealth& h : r.final_snapshot.health)
+    for (const auto& [key, value] : h.values)
+      if (h.name == "estimator" && key == "stale_priors_dropped") stale = value;
+  EXPECT_EQ(stale, 0.0);
+}
+
+// The simulator's label (LOS / NLOS / BLOCKED) of every satellite and epoch (gnss_truth.csv).
+std::map<std::pair<TimeNs, std::string>, std::string> ReadLabels(const std::string& path) {
+  std::map<std::pair<TimeNs, std::string>, std::string> labels;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream ss(line);
+    std::string t, sat, label;
+    std::getline(ss, t, ',');
+    std::getline(ss, sat, ',');
+    std::getline(ss, label, ',');
+    labels[{std::stoll(t), sat}] = label;
+  }
+  return labels;
+}
+
+TEST(EstimatorDataset, InnovationTestDropsMostlyNlosSatellitesTheMaskLetThrough) {
+  // street02 with the local-threshold mask, which calls many NLOS satellites sky: the window's
+  // innovation test must catch them (NLOS share among its exclusions far above that among the
+  // used satellites), and an excluded satellite is never used. Off: nothing excluded.
+  LOAD_OR_SKIP("street02", ds);
+  const auto labels = ReadLabels(FixtureDir("street02") + "/gnss_truth.csv");
+  ASSERT_FALSE(labels.empty());
+  EstimatorOptions o = OptionsFor(ds.info, "skygvins-local");
+  o.gnss.innovation_gate_sigma = 0.0;
+  const FeedResult off = FeedDataset(ds, o, FeedConfig{});
+  ASSERT_TRUE(off.ok) << off.error;
+  o.gnss.innovation_gate_sigma = 3.0;
+  const FeedResult on = FeedDataset(ds, o, FeedConfig{});
+  ASSERT_TRUE(on.ok) << on.error;
+  int off_excluded = 0;
+  for (const EpochView& v : off.views)
+    for (const SatelliteRecord& s : v.sats) off_excluded += s.reason == SatReason::kInnovation;
+  EXPECT_EQ(off_excluded, 0);
+  int excluded = 0, excluded_nlos = 0, used = 0, used_nlos = 0;
+  for (const EpochView& v : on.views)
+    for (const SatelliteRecord& s : v.sats) {
+      const auto it = labels.find({v.sats_t_ns, s.id.ToString()});
+      const bool nlos = it != labels.end() && it->second == "NLOS";
+      if (s.reason == SatReason::kInnovation) {
+        ++excluded;
+        excluded_nlos += nlos;
+        EXPECT_FALSE(s.used) << s.id.ToString() << " at " << v.sats_t_ns;
+        EXPECT_NE(s.verdict_reason.find("innovation"), std::string::npos) << s.verdict_reason;
+      } else if (s.used) {
+        ++used;
+        used_nlos += nlos;
+      }
+    }
+  std::printf("innovation test: %d excluded (%d NLOS), %d used (%d NLOS)\n", excluded, excluded_nlos, used, used_nlos);
+  ASSERT_GT(excluded, 20);
+  ASSERT_GT(used, 500);
+  EXPECT_GT(static_cast<double>(excluded_nlos) / excluded, 2.0 * used_nlos / used);
 }
 
 TEST(EstimatorDataset, GnssOutageDegradesThenReanchorsWithoutJump) {
