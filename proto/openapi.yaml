@@ -255,7 +255,7 @@ components:
         u_px: {$ref: "#/components/schemas/Number"}
         v_px: {$ref: "#/components/schemas/Number"}
         verdict: {type: string, enum: [LOS, NLOS, UNKNOWN]}
-        reason: {type: string, description: "machine-readable use reason: USED, NLOS, LOW_ELEVATION, FDE_EXCLUDED, ..."}
+        reason: {type: string, description: "machine-readable use reason: USED, NLOS, LOW_ELEVATION, FDE_EXCLUDED, INNOVATION_EXCLUDED, ..."}
         detail: {type: string}
         used: {type: boolean}
         cn0_dbhz: {$ref: "#/components/schemas/Number"}
