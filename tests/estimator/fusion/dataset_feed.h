@@ -42,6 +42,15 @@ inline EstimatorOptions OptionsFor(const dataset::DatasetInfo& info, const std::
   return o;
 }
 
+// A health value of the snapshot (component `name`, key `key`), or `absent` if it has none.
+inline double HealthValue(const EstimatorSnapshot& s, const std::string& name, const std::string& key,
+                          double absent = -1.0) {
+  for (const ComponentHealth& h : s.health)
+    for (const auto& [k, value] : h.values)
+      if (h.name == name && k == key) return value;
+  return absent;
+}
+
 struct FeedConfig {
   double max_seconds = 1e9;
   double outage_t0 = -1.0, outage_t1 = -1.0;  // GNSS epochs dropped in [t0, t1) s after the start
@@ -153,9 +162,7 @@ inline FeedResult FeedDataset(const dataset::Dataset& ds, const EstimatorOptions
       v.state = s.state;
       v.reason = s.state_reason;
       v.after_frame = ev.kind == 1;
-      for (const ComponentHealth& h : s.health)
-        for (const auto& [key, value] : h.values)
-          if (h.name == "estimator" && key == "window_gnss_epochs") v.window_gnss_epochs = static_cast<int>(value);
+      v.window_gnss_epochs = static_cast<int>(HealthValue(s, "estimator", "window_gnss_epochs"));
       if (s.gnss_epoch_t_ns != last_view_epoch && ev.kind == 1) {
         // Satellites after the solve that fused them (residuals come from the window).
         last_view_epoch = s.gnss_epoch_t_ns;

@@ -194,11 +194,7 @@ TEST(EstimatorDataset, NlosSatelliteNeverContributesAResidual) {
   EXPECT_GT(used_with_residual, 500);  // and the LOS ones are fused
   EXPECT_EQ(r.final_snapshot.state, EstimatorState::kGnssVio) << r.final_snapshot.state_reason;
   // The GNSS window never left the VIO prior pointing at a block it had freed.
-  double stale = -1;
-  for (const ComponentHealth& h : r.final_snapshot.health)
-    for (const auto& [key, value] : h.values)
-      if (h.name == "estimator" && key == "stale_priors_dropped") stale = value;
-  EXPECT_EQ(stale, 0.0);
+  EXPECT_EQ(testing::HealthValue(r.final_snapshot, "estimator", "stale_priors_dropped"), 0.0);
 }
 
 // The simulator's label (LOS / NLOS / BLOCKED) of every satellite and epoch (gnss_truth.csv).
