@@ -5,7 +5,7 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND AND TARGET skygvins AND SKYGVINS_BUILD_TESTS)
   add_test(NAME bench_table3_smoke
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/table3.py --skygvins $<TARGET_FILE:skygvins>
-            --datasets ${CMAKE_BINARY_DIR}/testdata --scenarios street01 --modes vio,gvins,skygvins-otsu
+            --datasets ${CMAKE_BINARY_DIR}/testdata --scenarios street01 --modes vio,gvins,skygvins-otsu,skygvins-otsu+truthmask
             --work ${CMAKE_CURRENT_BINARY_DIR}/smoke --no-check)
   set_tests_properties(bench_table3_smoke PROPERTIES FIXTURES_REQUIRED SIM_DATA TIMEOUT 300 LABELS bench
                        PASS_REGULAR_EXPRESSION "Table 3: ATE RMSE")

@@ -11,6 +11,11 @@ rows written MODE+TOKEN...: +fde / +nofde turn our chi-square fault exclusion on
 +norobust our Huber loss on GNSS factors (neither is in GVINS). `gvins+robust+fde` is GVINS with
 our additions but without the sky mask, so skygvins-otsu against it is the sky mask's own gain;
 `skygvins-otsu+norobust+nofde` is the paper's Sky-GVINS literally (GVINS + the sky mask only).
++truthmask runs a sky mode on the simulator's truth masks (sky_gt/ in place of sky/, through a view
+of the dataset made of symlinks): `skygvins-otsu+truthmask` is the ceiling of any segmentation.
+(A truth mask is 255 where sky: with over 80 % sky, in open areas, the degeneracy check calls it
+SATURATED and those epochs fall back to the elevation mask: street01 seed 4 uses 168 of 5333
+satellite epochs fewer in its open first 20 s. The ceiling is that much pessimistic.)
 The issue's claims are checked on the command's modes; ablation rows are reported.
 
 usage: table3.py --skygvins BUILD/tools/skygvins/skygvins [--seed 1] [--duration 360]
@@ -35,9 +40,11 @@ MODES = ["vio", "gvins", "gvins+robust+fde", "skygvins-local", "skygvins-otsu", 
 COMMAND_MODES = ["vio", "gvins", "skygvins-local", "skygvins-otsu", "skygvins-ours"]
 LABEL = {"vio": "VIO (VINS-Mono role)", "gvins": "GVINS (elevation mask)", "skygvins-local": "Sky-GVINS(L)",
          "skygvins-otsu": "Sky-GVINS(O)", "skygvins-ours": "Sky-GVINS(ours)",
-         "gvins+robust+fde": "  ablation: GVINS+Huber+FDE", "skygvins-otsu+norobust+nofde": "  ablation: (O) mask only"}
+         "gvins+robust+fde": "  ablation: GVINS+Huber+FDE", "skygvins-otsu+norobust+nofde": "  ablation: (O) mask only",
+         "skygvins-otsu+truthmask": "  ceiling: (O) truth mask"}
 TOKENS = {"fde": "gnss.fault_exclusion=true", "nofde": "gnss.fault_exclusion=false",
-          "robust": "gnss.robust_loss=true", "norobust": "gnss.robust_loss=false"}
+          "robust": "gnss.robust_loss=true", "norobust": "gnss.robust_loss=false",
+          "truthmask": None}  # not an option: the run reads a view of the dataset (truth_mask_view)
 
 
 def mode_args(spec):
@@ -47,8 +54,25 @@ def mode_args(spec):
     for t in tokens:
         if t not in TOKENS:
             raise SystemExit(f"mode '{spec}': unknown ablation token '+{t}' (known: {', '.join(TOKENS)})")
-        args += ["--set", TOKENS[t]]
+        if TOKENS[t] is not None:
+            args += ["--set", TOKENS[t]]
+    if "truthmask" in tokens and not base.startswith("skygvins"):
+        raise SystemExit(f"mode '{spec}': +truthmask needs a sky mode (skygvins-*)")
     return args
+
+
+def truth_mask_view(ds, view):
+    """A view of dataset ds whose sky/ is its truth masks sky_gt/ (symlinks; ds is not touched)."""
+    if not os.path.isdir(os.path.join(ds, "sky_gt")):
+        raise SystemExit(f"{ds}: no sky_gt/ folder (truth masks), needed by +truthmask")
+    os.makedirs(view, exist_ok=True)
+    for name in os.listdir(ds):
+        link = os.path.join(view, name)
+        target = os.path.abspath(os.path.join(ds, "sky_gt" if name == "sky" else name))
+        if os.path.islink(link):
+            os.remove(link)
+        os.symlink(target, link)
+    return view
 
 
 def file_tag(spec):
@@ -135,7 +159,10 @@ def main():
         tag = file_tag(mode)
         est = os.path.join(a.work, f"{sc}_{tag}.tum")
         sats = os.path.join(a.work, f"{sc}_{tag}_sats.csv")
-        cmd = [a.skygvins, "run", "--dataset", ds] + mode_args(mode) + ["--out", est, "--quiet"]
+        run_ds = ds
+        if "truthmask" in mode.split("+")[1:]:
+            run_ds = truth_mask_view(ds, os.path.join(a.work, f"{sc}_truthmask_view"))
+        cmd = [a.skygvins, "run", "--dataset", run_ds] + mode_args(mode) + ["--out", est, "--quiet"]
         if mode != "vio":
             cmd += ["--sats", sats]
         rc, out, wall = run(cmd, os.path.join(a.work, f"{sc}_{tag}_run.log"))
@@ -201,6 +228,9 @@ def main():
             if r:
                 line += f"; vs gvins+robust+fde (sky mask alone) {100 * (o - r) / r:+.0f} %; " \
                         f"robust+fde alone vs gvins {100 * (r - g) / g:+.0f} %"
+            c = ate.get((s, "skygvins-otsu+truthmask"))
+            if c:
+                line += f"; vs its truth-mask ceiling {100 * (o - c) / c:+.0f} %"
             print(line)
     fails = []
     if a.outage >= 0 and "street01" in scenarios:
