@@ -161,7 +161,7 @@ def main():
         sats = os.path.join(a.work, f"{sc}_{tag}_sats.csv")
         run_ds = ds
         if "truthmask" in mode.split("+")[1:]:
-            run_ds = truth_mask_view(ds, os.path.join(a.work, f"{sc}_truthmask_view"))
+            run_ds = truth_mask_view(ds, os.path.join(a.work, f"{sc}_{tag}_view"))  # one per run: jobs in parallel
         cmd = [a.skygvins, "run", "--dataset", run_ds] + mode_args(mode) + ["--out", est, "--quiet"]
         if mode != "vio":
             cmd += ["--sats", sats]
