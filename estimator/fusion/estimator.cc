@@ -85,8 +85,11 @@ vio::VioOptions MakeVioOptions(const EstimatorOptions& o) {
   v.imu.acc_w = o.imu.accel_walk;
   v.imu.gyr_w = o.imu.gyro_walk;
   v.imu.gravity = o.imu.gravity_m_s2;
-  // Track noise below 1 px is not trusted (KLT quantization); same floor as bench/vio.
-  v.reprojection_sigma_px = std::max(1.0, o.forward.pixel_noise_px);
+  // Track noise below 1 px is not trusted (KLT quantization); same floor as bench/vio. The key
+  // window_reprojection_sigma_px overrides it (2 px measured and not kept: bench/vio/README.md,
+  // session 14).
+  v.reprojection_sigma_px = o.window_reprojection_sigma_px > 0.0 ? o.window_reprojection_sigma_px
+                                                                  : std::max(1.0, o.forward.pixel_noise_px);
   return v;
 }
 

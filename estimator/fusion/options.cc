@@ -49,6 +49,8 @@ bool EstimatorOptions::Validate(std::string* why) const {
     return Fail(why, Kv("window_max_iterations", *window_max_iterations, "must be in [1, 100]"));
   if (!(window_first_estimate_delay_s >= 0.0 && window_first_estimate_delay_s <= 3600.0))
     return Fail(why, Kv("window_first_estimate_delay_s", window_first_estimate_delay_s, "must be in [0, 3600] s"));
+  if (!(window_reprojection_sigma_px >= 0.0 && window_reprojection_sigma_px <= 100.0))
+    return Fail(why, Kv("window_reprojection_sigma_px", window_reprojection_sigma_px, "must be in [0, 100] px (0 = from the track noise)"));
   if (!(imu.rate_hz > 0.0 && imu.rate_hz <= 10000.0)) return Fail(why, Kv("imu.rate_hz", imu.rate_hz, "must be in (0, 10000]"));
   if (!(imu.gyro_noise > 0.0) || !(imu.accel_noise > 0.0) || !(imu.gyro_walk > 0.0) || !(imu.accel_walk > 0.0))
     return Fail(why, "imu noise densities (gyro_noise, accel_noise, gyro_walk, accel_walk) must be > 0");
@@ -219,6 +221,7 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
                    : key == "sky.max_mask_reuse_s"        ? &o->sky.max_mask_reuse_s
                    : key == "sky.max_image_offset_s"      ? &o->sky.max_image_offset_s
                    : key == "window_first_estimate_delay_s" ? &o->window_first_estimate_delay_s
+                   : key == "window_reprojection_sigma_px" ? &o->window_reprojection_sigma_px
                                                           : nullptr;
   double x = 0.0;
   if (number || key == "sky.neighbourhood_radius_px" || key == "window_max_iterations" ||
@@ -240,7 +243,7 @@ bool SetOption(std::string_view kv, EstimatorOptions* o, std::string* why) {
                    "gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px, "
                    "sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px, "
                    "sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations, window_function_tolerance, "
-                   "window_first_estimates, window_first_estimate_delay_s)");
+                   "window_first_estimates, window_first_estimate_delay_s, window_reprojection_sigma_px)");
 }
 
 }  // namespace skygvins::fusion

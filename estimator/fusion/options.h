@@ -160,6 +160,10 @@ struct EstimatorOptions {
   // Keys window_first_estimates (true/false), window_first_estimate_delay_s.
   bool window_first_estimates = vio::VioOptions().first_estimate_jacobians;
   double window_first_estimate_delay_s = vio::VioOptions().first_estimate_delay_s;
+  // Standard deviation (px at vio::VioOptions::focal_for_info) of a feature observation in the
+  // window's reprojection factors; 0 = from the track noise (forward.pixel_noise_px, at least
+  // 1 px). Key window_reprojection_sigma_px.
+  double window_reprojection_sigma_px = 0.0;
   ImuOptions imu;
   CameraOptions forward;
   SkyOptions sky;
@@ -184,7 +188,8 @@ EstimatorOptions ResolveModeDefaults(EstimatorOptions options);
 // gnss.elevation_mask_deg, gnss.los_elevation_mask_deg, sky.neighbourhood_radius_px,
 // sky.los_min_sky_fraction, sky.attitude_sigma_deg, sky.margin_sigmas, sky.max_attitude_sigma_px,
 // sky.max_mask_reuse_s, sky.max_image_offset_s, window_max_iterations, window_function_tolerance
-// (both also "default"), window_first_estimates (true/false), window_first_estimate_delay_s.
+// (both also "default"), window_first_estimates (true/false), window_first_estimate_delay_s,
+// window_reprojection_sigma_px.
 // Unknown keys and bad values fail with *why naming the key; Validate() still checks ranges.
 bool SetOption(std::string_view key_value, EstimatorOptions* options, std::string* why);
 

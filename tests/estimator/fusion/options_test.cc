@@ -34,6 +34,7 @@ TEST(EstimatorOptions, BadFieldsAreNamed) {
       {"window_max_iterations", [](EstimatorOptions* o) { o->window_max_iterations = 0; }},
       {"window_function_tolerance", [](EstimatorOptions* o) { o->window_function_tolerance = 0.0; }},
       {"window_first_estimate_delay_s", [](EstimatorOptions* o) { o->window_first_estimate_delay_s = -1.0; }},
+      {"window_reprojection_sigma_px", [](EstimatorOptions* o) { o->window_reprojection_sigma_px = -0.5; }},
       {"p_b_antenna", [](EstimatorOptions* o) { o->p_b_antenna.x() = INFINITY; }},
   };
   for (const Case& c : cases) {
@@ -134,6 +135,8 @@ TEST(SetOption, SetsKnownKeysAndNamesBadOnes) {
   EXPECT_FALSE(o.window_first_estimates);
   ASSERT_TRUE(SetOption("window_first_estimate_delay_s=5", &o, &why)) << why;
   EXPECT_EQ(o.window_first_estimate_delay_s, 5.0);
+  ASSERT_TRUE(SetOption("window_reprojection_sigma_px=1.5", &o, &why)) << why;
+  EXPECT_EQ(o.window_reprojection_sigma_px, 1.5);
   EXPECT_EQ(o.sky.neighbourhood_radius_px, 6);
   EXPECT_FALSE(SetOption("gnss.robust_loss=maybe", &o, &why));
   EXPECT_NE(why.find("gnss.robust_loss"), std::string::npos) << why;
